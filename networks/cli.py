@@ -1,0 +1,65 @@
+"""The `camdrum` command: a thin dispatcher.
+
+Each subcommand lives in the package that owns it and is imported only when
+called, so `camdrum drive` does not pay for numba or the plant models.
+A subcommand entry is ``"module:function"``; the function takes the remaining
+argv (a list of str) and returns an exit code.
+"""
+from __future__ import annotations
+
+import importlib
+import sys
+
+COMMANDS: dict[str, tuple[str, str]] = {
+    "run": ("networks.main_job:main", "run the bench program against the emulated (or a real) drive and plant"),
+    "drive": ("drive_sim.cli:main", "serve the emulated NFO Sinus drive as a Modbus RTU slave"),
+    "simulate": ("drive_sim.plant.cli:main", "simulate a suspension run on the drum from a run YAML"),
+    "validate": ("drive_sim.discovery.cli:main", "compare measured data with the simulation and find what it misses"),
+    "hmi": ("hmi.server:main", "serve the technician's HMI in the browser"),
+    "replay": ("hmi.replay_server:main", "step through a recorded trace scan by scan, network by network"),
+    "bench": ("networks.cli:bench", "benchmarks: runtime, drive, program, plant, discovery"),
+}
+
+BENCHES: dict[str, str] = {
+    "runtime": "plc.bench:main",
+    "drive": "drive_sim.bench:main",
+    "program": "networks.bench:main",
+    "plant": "drive_sim.plant.bench:main",
+    "discovery": "drive_sim.discovery.bench:main",
+}
+
+
+def _call(target: str, argv: list[str]) -> int:
+    module_name, func_name = target.split(":")
+    func = getattr(importlib.import_module(module_name), func_name)
+    return int(func(argv) or 0)
+
+
+def _usage() -> str:
+    lines = ["usage: camdrum COMMAND [ARGS...]", "", "commands:"]
+    lines += [f"  {name:<10} {help_}" for name, (_, help_) in COMMANDS.items()]
+    lines += ["", "`camdrum COMMAND --help` for a command's options."]
+    return "\n".join(lines)
+
+
+def bench(argv: list[str]) -> int:
+    if not argv or argv[0] in ("-h", "--help") or argv[0] not in BENCHES:
+        print(f"usage: camdrum bench {{{','.join(BENCHES)}}} [--json]", file=sys.stderr)
+        return 0 if argv and argv[0] in ("-h", "--help") else 2
+    return _call(BENCHES[argv[0]], argv[1:])
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv or argv[0] in ("-h", "--help"):
+        print(_usage())
+        return 0 if argv else 2
+    name, rest = argv[0], argv[1:]
+    if name not in COMMANDS:
+        print(f"camdrum: unknown command {name!r}\n\n{_usage()}", file=sys.stderr)
+        return 2
+    return _call(COMMANDS[name][0], rest)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
