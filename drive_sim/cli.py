@@ -1,0 +1,160 @@
+"""`camdrum drive`: serve the emulated drive as a Modbus RTU slave.
+
+  camdrum drive --pty                       # prints the Modbus master's pty path first
+  camdrum drive --port /dev/ttyUSB0 --baud 9600 --parity N --id 1 --profile nfo-sinus
+  camdrum drive --port socket://127.0.0.1:5020   # connect to a TCP byte stream
+  camdrum drive --listen 127.0.0.1:5020          # or accept one (masters use socket://)
+
+On exit (Ctrl-C, SIGTERM, peer gone) one JSON line of counters goes to stderr.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import signal
+import socket
+import sys
+import threading
+import time
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from drive_sim.coupling import DrivePlant
+from drive_sim.drive import Drive
+from drive_sim.faults import FaultConfig, Faults, FaultKind
+from drive_sim.inertial_load import InertialLoad
+from drive_sim.profile import load_profile
+from drive_sim.yamlconfig import ConfigError, validate_yaml
+from drive_sim.pty import open_pty_pair
+from drive_sim.rtu import LineFormat
+from drive_sim.server import RtuServer
+from drive_sim.slave import RtuSlave
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="camdrum drive", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    where = ap.add_mutually_exclusive_group(required=True)
+    where.add_argument("--pty", action="store_true", help="create a pseudo-terminal pair; print the master's path")
+    where.add_argument("--port", help="serial device path, or socket://HOST:PORT to connect to")
+    where.add_argument("--listen", metavar="HOST:PORT", help="accept TCP connections carrying raw RTU bytes")
+    ap.add_argument("--baud", type=int, default=9600)
+    ap.add_argument("--parity", choices="NEO", default="N")
+    ap.add_argument("--stopbits", type=int, choices=(1, 2), default=1)
+    ap.add_argument("--id", type=int, default=1, dest="slave_id", help="slave id 1..247")
+    ap.add_argument("--profile", default="nfo-sinus", help="profile name or YAML path")
+    ap.add_argument("--turnaround-ms", type=float, default=0.0, help="extra delay before replying")
+    ap.add_argument("--watchdog-ms", type=int, default=1000, help="comm-loss watchdog, 0 = off")
+    ap.add_argument("--initial-mode", choices=("local", "bus"), default="local")
+    ap.add_argument("--knob-hz", type=float, default=0.0, help="position of the manual knob [Hz]")
+    ap.add_argument("--t15-slack-ms", type=float, default=1.0,
+                    help="void a frame on a gap > t1.5 + this (OS jitter allowance; 0 = strict)")
+    ap.add_argument("--faults", type=Path, help="YAML file of fault settings (see docs/drive.md)")
+    for kind in FaultKind:
+        ap.add_argument(f"--fault-{kind.value.replace('_', '-')}", type=float, metavar="P",
+                        help=f"probability of {kind.value} per reply")
+    ap.add_argument("--late-ms", type=float, help="delay of a late reply")
+    ap.add_argument("--exception-code", type=int, help="code of an injected exception reply")
+    ap.add_argument("--fault-seed", type=int, help="seed of the fault draws")
+    ap.add_argument("-v", "--verbose", action="store_true", help="log each request and reply, in hex and decoded")
+    return ap
+
+
+def fault_config(args: argparse.Namespace) -> FaultConfig:
+    """Faults from --faults FILE (same keys as FaultConfig), overridden by the command-line options."""
+    base = (validate_yaml(FaultConfig, args.faults.read_text(encoding="utf-8"), str(args.faults))
+            if args.faults else FaultConfig())
+    overrides = {kind.value: getattr(args, f"fault_{kind.value}") for kind in FaultKind}
+    overrides |= {"late_ms": args.late_ms, "exception_code": args.exception_code, "seed": args.fault_seed}
+    overrides = {k: v for k, v in overrides.items() if v is not None}
+    try:
+        return FaultConfig.model_validate(base.model_dump() | overrides)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        field = ".".join(map(str, err["loc"])) or "<faults>"
+        raise ValueError(f"fault options: {field}: {err['msg'].removeprefix('Value error, ')}") from None
+
+
+def main(argv: list[str]) -> int:
+    args = _parser().parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                        format="%(asctime)s.%(msecs)03d %(message)s", datefmt="%H:%M:%S", stream=sys.stderr)
+    try:
+        profile = load_profile(args.profile)
+        faults = Faults(fault_config(args))
+        line = LineFormat(args.baud, args.parity, args.stopbits)
+    except (ConfigError, ValueError) as exc:
+        print(f"camdrum drive: {exc}", file=sys.stderr)
+        return 2
+    if args.turnaround_ms < 0 or args.t15_slack_ms < 0:
+        print("camdrum drive: --turnaround-ms and --t15-slack-ms must be >= 0", file=sys.stderr)
+        return 2
+    clock = time.monotonic_ns
+    drive = Drive(profile, watchdog_ms=args.watchdog_ms, initial_mode=args.initial_mode, t0_ns=clock())
+    drive.set_knob(args.knob_hz, run=args.knob_hz != 0)
+    try:
+        slave = RtuSlave(drive, args.slave_id, faults, turnaround_ns=round(args.turnaround_ms * 1e6))
+    except ValueError as exc:
+        print(f"camdrum drive: {exc}", file=sys.stderr)
+        return 2
+    model = DrivePlant(drive, InertialLoad(t0_ns=drive.t_ns))
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+
+    def serve(fd: int) -> RtuServer:
+        server = RtuServer(fd, slave, line, model, clock=clock, t15_slack_ns=round(args.t15_slack_ms * 1e6),
+                           verbose=args.verbose)
+        server.serve(stop)
+        return server
+
+    servers: list[RtuServer] = []
+    try:
+        if args.pty:
+            pair = open_pty_pair()
+            print(pair.path, flush=True)
+            try:
+                servers.append(serve(pair.fd))
+            finally:
+                pair.close()
+        elif args.listen:
+            host, _, port = args.listen.rpartition(":")
+            with socket.create_server((host or "127.0.0.1", int(port))) as listener:
+                h, p = listener.getsockname()[:2]
+                print(f"socket://{h}:{p}", flush=True)
+                listener.settimeout(0.2)
+                while not stop.is_set():
+                    try:
+                        conn, _ = listener.accept()
+                    except TimeoutError:
+                        continue
+                    with conn:
+                        conn.setblocking(False)
+                        servers.append(serve(conn.fileno()))
+        elif args.port.startswith("socket://"):
+            host, _, port = args.port.removeprefix("socket://").rpartition(":")
+            with socket.create_connection((host, int(port))) as conn:
+                conn.setblocking(False)
+                servers.append(serve(conn.fileno()))
+        else:
+            import serial  # pyserial sets baud and character format on a real port
+
+            with serial.Serial(args.port, args.baud, parity=args.parity, stopbits=args.stopbits,
+                               bytesize=8, timeout=0) as ser:
+                os.set_blocking(ser.fileno(), False)
+                servers.append(serve(ser.fileno()))
+    except (OSError, ValueError) as exc:
+        print(f"camdrum drive: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        totals: dict[str, int] = dict(slave.stats)
+        for s in servers:
+            for k, v in s.stats.items():
+                totals[f"line_{k}"] = totals.get(f"line_{k}", 0) + v
+        report = {"stats": totals, "faults": dict(faults.counts),
+                  "cpu_ns_handling": sum(s.cpu_ns for s in servers), "cpu_ns_process": time.process_time_ns()}
+        print(json.dumps(report), file=sys.stderr, flush=True)
+    return 0

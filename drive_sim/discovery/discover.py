@@ -1,0 +1,405 @@
+"""Suspension-run discovery: align, fit the baseline, try every candidate effect, decide.
+
+The steps, in order (each is one function below):
+
+1. `Problem`: the recording on a uniform grid of its own rate, the run file, the
+   drum period P. The simulation starts from rest at drum arc 0; measured time
+   t_m maps to simulated time T0 + offset + t_m, with T0 one revolution of
+   lead-in (so the motion carries the previous revolution's memory, as on the rig)
+   and the offset (drum phase at the recording's start) found by the tool.
+2. `align`: coarse offset by cross-correlation (FFT) of measured and simulated
+   signals over one drum period, refined by least squares later as a nuisance parameter.
+3. `fit`: scipy least_squares over the run's `free` parameters, the candidate's
+   parameters and the offset, on the training revolutions only.
+4. `score`: RMSE on the held-out revolutions (alternate whole revolutions), and an
+   information criterion n·ln(MSE) + k·ln(n) on them.
+5. `decide`: `none` if the baseline's held-out residual is at the noise level;
+   otherwise the best candidate (pairs of the three best singles when one is not
+   enough) is `explained` if it brings the residual down to the noise level, else
+   `unexplained`, with where the structure sits (time, drum angle, frequency).
+
+Only the plant integrates (`drive_sim.plant.simulate`); a candidate is the run
+with its effect switched on in the run's own `effects` block.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import time as _time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.signal import fftconvolve
+
+from .effects import LIBRARY, Effect, Observed, Param
+from .io import DataError, Recording
+from . import metrics as M
+from .signals import filtered_derivative, rmse
+
+CHANNEL_OF = {"travel": "travel", "sprung": "sprung", "unsprung": "unsprung"}
+NOISE_STRUCTURE_RATIO = 0.5
+"""A residual whose non-noise part is below this fraction of the noise std fits to noise level."""
+EXPLAINED_REMAINDER = 0.25
+"""An effect explains the discrepancy when the held-out structure left is at most this fraction of the baseline's (or at noise level)."""
+MIN_GAIN = 0.10
+"""A candidate must cut the held-out RMSE by at least this much to count at all."""
+
+
+SIM_DT_S = 2e-4
+"""Integrator step for fitting [s]: twice the plant's default; RK4 at 0.2 ms stays well within
+the noise for these rigs (the tire mode is ~35 Hz) and halves the cost of each candidate."""
+SIM_OUTPUT_HZ = 2500.0
+
+
+def simulate_run(run, duration_s: float, dt_s: float | None = None):
+    """The plant's one simulation path, imported late (numba compile on first use)."""
+    from drive_sim.plant.simulate import simulate
+
+    return simulate(run, duration_s, dt_s=dt_s or SIM_DT_S, output_rate_hz=SIM_OUTPUT_HZ)
+
+
+@dataclass
+class Problem:
+    run: object
+    """drive_sim.plant.config.RunConfig"""
+    t: np.ndarray
+    """measured time [s] from the first sample, uniform"""
+    meas: dict[str, np.ndarray]
+    rate_hz: float
+    period_s: float
+    lead_s: float
+    path: str = ""
+    sim_dt_s: float | None = None
+    scale: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def duration_s(self) -> float:
+        return self.lead_s + 1.2 * self.period_s + float(self.t[-1]) + 0.05
+
+    def observed(self) -> Observed:
+        rig = self.run.rig
+        travel = self.meas.get("travel")
+        tmax = float(np.max(travel)) if travel is not None else 0.05
+        tmin = float(np.min(travel)) if travel is not None else -0.05
+        sk = getattr(rig.spring, "k_N_per_m", None)
+        if sk is None:
+            sk = float(np.max(np.abs(rig.spring.compression_force_N)) / max(np.max(np.abs(rig.spring.compression_travel_m)), 1e-3))
+        dc = getattr(rig.damper, "c_compression_Ns_per_m", None)
+        if dc is None:
+            dc = float(np.max(np.abs(rig.damper.force_N)) / max(np.max(np.abs(rig.damper.velocity_m_per_s)), 1e-3))
+        return Observed(tmax, tmin, rig.tire.c_Ns_per_m, rig.tire.k_N_per_m, sk, max(dc, 1.0),
+                        rig.static_tire_load_N())
+
+
+def make_problem(rec: Recording, run, sim_dt_s: float | None = None) -> Problem:
+    """Resample the recording onto a uniform grid at its own median rate; check it against the run file."""
+    t = rec.t
+    rate = rec.rate_hz
+    declared = getattr(getattr(run, "sensor", None), "rate_hz", None)
+    if declared and abs(rate - declared) > 0.02 * declared and "sensor" in getattr(run, "model_fields_set", set()):
+        raise DataError(rec.path, f"sample rate {rate:.1f} Hz contradicts the run file's sensor.rate_hz {declared:g}",
+                        rec.first_line, "time_s")
+    n = int(math.floor(t[-1] * rate)) + 1
+    tu = np.arange(n) / rate
+    meas = {k: np.interp(tu, t, v) for k, v in rec.channels.items()}
+    if "travel" in meas and np.ptp(meas["travel"]) > 0.5:
+        raise DataError(rec.path, f"travel spans {np.ptp(meas['travel']):.2f} m; expected metres of a suspension "
+                                  "stroke (a column in mm labelled _m?)", rec.first_line, "travel_m")
+    v = run.drum.speed_kmh / 3.6
+    if v <= 0:
+        raise DataError(rec.path, "the run file's drum.speed_kmh is 0: nothing to align a recording with", None, "drum.speed_kmh")
+    period = 2 * math.pi * run.drum.radius_m / v
+    if tu[-1] < 2 * period:
+        raise DataError(rec.path, f"recording is {tu[-1]:.2f} s long; at least two drum revolutions "
+                                  f"({2 * period:.2f} s) are needed to hold one out", rec.first_line + n - 1, "time_s")
+    scale = {k: max(float(np.std(x)), 1e-6) for k, x in meas.items()}
+    return Problem(run, tu, meas, rate, period, max(period, 1.0), rec.path, sim_dt_s, scale)
+
+
+# --- evaluating a parameter set ---------------------------------------------------
+
+@dataclass
+class Evaluation:
+    sim: dict[str, np.ndarray]
+    """simulated channels at the measured sample times"""
+    aux: dict[str, np.ndarray]
+    offset_s: float
+
+
+def _sim_channels(res) -> dict[str, np.ndarray]:
+    return {"travel": np.asarray(res.travel), "sprung": np.asarray(res.sprung), "unsprung": np.asarray(res.unsprung)}
+
+
+def evaluate(pb: Problem, run, offset_s: float, sim=None) -> Evaluation:
+    res = sim if sim is not None else simulate_run(run, pb.duration_s, pb.sim_dt_s)
+    ts = pb.lead_s + offset_s + pb.t
+    st = np.asarray(res.t)
+    chans = _sim_channels(res)
+    out = {k: np.interp(ts, st, chans[k]) for k in pb.meas}
+    aux = {"contact": np.interp(ts, st, np.asarray(res.contact, float)),
+           "tire_force": np.interp(ts, st, np.asarray(res.tire_force)),
+           "travel": np.interp(ts, st, chans["travel"])}
+    return Evaluation(out, aux, offset_s)
+
+
+def align(pb: Problem, run, sim=None) -> tuple[float, object]:
+    """Coarse offset in [0, P): maximise the fit of measured to simulated over one drum period (FFT)."""
+    res = sim if sim is not None else simulate_run(run, pb.duration_s, pb.sim_dt_s)
+    st = np.asarray(res.t)
+    grid = pb.lead_s + np.arange(int((st[-1] - pb.lead_s) * pb.rate_hz)) / pb.rate_hz
+    n_off = int(pb.period_s * pb.rate_hz)
+    sse = np.zeros(n_off)
+    chans = _sim_channels(res)
+    for k, m in pb.meas.items():
+        s = np.interp(grid, st, chans[k])
+        nm = m.size
+        if s.size < nm + n_off:
+            raise RuntimeError("simulation shorter than the recording plus one period")
+        w = 1.0 / pb.scale[k] ** 2
+        cross = fftconvolve(s[: nm + n_off], m[::-1], mode="valid")[:n_off]
+        s2 = np.convolve(s[: nm + n_off] ** 2, np.ones(nm), mode="valid")[:n_off]
+        sse += w * (s2 - 2 * cross + np.sum(m**2))
+    k0 = int(np.argmin(sse))
+    frac = 0.0
+    if 0 < k0 < n_off - 1:
+        a, b, c = sse[k0 - 1], sse[k0], sse[k0 + 1]
+        den = a - 2 * b + c
+        frac = 0.5 * (a - c) / den if den > 0 else 0.0
+    return (k0 + frac) / pb.rate_hz, res
+
+
+def revolutions(pb: Problem, offset_s: float) -> np.ndarray:
+    return np.floor((pb.lead_s + offset_s + pb.t) / pb.period_s).astype(int)
+
+
+# --- fitting ----------------------------------------------------------------------
+
+@dataclass
+class Fit:
+    effects: tuple[str, ...]
+    values: dict[str, float]
+    """fitted free + effect parameters (dotted paths)"""
+    std: dict[str, float]
+    offset_s: float
+    train_rmse: dict[str, float]
+    test_rmse: dict[str, float]
+    test_cost: float
+    """held-out RMS of the scaled, stacked residual"""
+    n_params: int
+    ic: float
+    fixed: dict[str, object]
+    evaluation: Evaluation | None = None
+    seconds: float = 0.0
+
+
+def _to_u(p: Param, x: float) -> float:
+    if p.log:
+        return (math.log(x) - math.log(p.lo)) / (math.log(p.hi) - math.log(p.lo))
+    return (x - p.lo) / (p.hi - p.lo)
+
+
+def _from_u(p: Param, u: float) -> float:
+    if p.log:
+        return math.exp(math.log(p.lo) + u * (math.log(p.hi) - math.log(p.lo)))
+    return p.lo + u * (p.hi - p.lo)
+
+
+def free_params(pb: Problem) -> list[Param]:
+    """The run file's `free` parameters, searched from 1/4 to 4 times the run file's value."""
+    out = []
+    for path in getattr(pb.run, "free", []) or []:
+        v = float(pb.run.get_value(path))
+        if v > 0:
+            out.append(Param(path, "", v / 4, v * 4, v, log=True))
+        else:
+            out.append(Param(path, "", -1.0, 1.0, v))
+    return out
+
+
+def fit(pb: Problem, effects: tuple[str, ...], train: np.ndarray, test: np.ndarray, obs: Observed,
+        max_nfev: int = 60) -> Fit:
+    t0 = _time.perf_counter()
+    fixed: dict[str, object] = {}
+    params: list[Param] = list(free_params(pb))
+    for e in effects:
+        f, ps = LIBRARY[e].space(obs)
+        fixed.update(f)
+        params += list(ps)
+
+    def run_with(vals: dict[str, float]):
+        return pb.run.with_values({**fixed, **vals}) if (fixed or vals) else pb.run
+
+    init_vals = {p.path: p.init for p in params}
+    run0 = run_with(init_vals)
+    # each candidate aligns afresh: an effect may move the response in time (enveloping, lag, speed)
+    off, _ = align(pb, run0)
+    half = 2.0 / pb.rate_hz + 0.02 * pb.period_s
+    off_lo, off_hi = off - half, off + half
+    keys = list(pb.meas)
+
+    def residual(vals: dict[str, float], offset: float, mask: np.ndarray, sim=None) -> tuple[np.ndarray, Evaluation]:
+        ev = evaluate(pb, run_with(vals), offset, sim)
+        r = np.concatenate([(pb.meas[k][mask] - ev.sim[k][mask]) / pb.scale[k] for k in keys])
+        return r, ev
+
+    def unpack(u: np.ndarray) -> tuple[dict[str, float], float]:
+        vals = {p.path: _from_u(p, float(x)) for p, x in zip(params, u[:-1])}
+        return vals, off_lo + float(u[-1]) * (off_hi - off_lo)
+
+    u0 = np.array([_to_u(p, p.init) for p in params] + [(off - off_lo) / (off_hi - off_lo)])
+    u0 = np.clip(u0, 1e-6, 1 - 1e-6)
+
+    def fun(u):
+        vals, offset = unpack(u)
+        try:
+            return residual(vals, offset, train)[0]
+        except ValueError:  # a value the run file rejects: push the solver back
+            return np.full(int(train.sum()) * len(keys), 1e3)
+
+    sol = least_squares(fun, u0, bounds=(0.0, 1.0), diff_step=1e-3, x_scale=1.0, max_nfev=max_nfev,
+                        xtol=1e-6, ftol=1e-8)
+    vals, offset = unpack(sol.x)
+    r_test, ev = residual(vals, offset, test)
+    r_train = sol.fun
+    # Jacobian uncertainty: cov = s²·(JᵀJ)⁻¹ in u-space, mapped by the local derivative of each parameter
+    std = {}
+    J = sol.jac
+    dof = max(r_train.size - J.shape[1], 1)
+    s2 = float(r_train @ r_train) / dof
+    try:
+        cov = np.linalg.pinv(J.T @ J) * s2
+    except np.linalg.LinAlgError:
+        cov = np.full((J.shape[1], J.shape[1]), np.inf)
+    for i, p in enumerate(params):
+        h = 1e-6
+        dxdu = (_from_u(p, min(sol.x[i] + h, 1.0)) - _from_u(p, max(sol.x[i] - h, 0.0))) / (
+            min(sol.x[i] + h, 1.0) - max(sol.x[i] - h, 0.0))
+        std[p.path] = float(abs(dxdu) * math.sqrt(max(cov[i, i], 0.0)))
+    n = r_test.size
+    test_cost = rmse(r_test)
+    k = len(params)
+    ic = n * math.log(max(test_cost**2, 1e-300)) + k * math.log(n)
+    per = {key: rmse(pb.meas[key][test], ev.sim[key][test]) for key in keys}
+    per_train = {key: rmse(pb.meas[key][train], ev.sim[key][train]) for key in keys}
+    return Fit(effects, vals, std, offset, per_train, per, test_cost, k, ic, fixed, ev, _time.perf_counter() - t0)
+
+
+# --- the whole analysis -----------------------------------------------------------
+
+def noise_level(pb: Problem, ev: Evaluation, mask: np.ndarray) -> float:
+    """Scaled noise std of the stacked residual, from the measurement's own high-frequency content."""
+    sig = []
+    for k in pb.meas:
+        r = (pb.meas[k] - ev.sim[k]) / pb.scale[k]
+        sig.append(min(_diff_noise(r, d) for d in (1, 2, 3)))
+    return float(np.sqrt(np.mean(np.square(sig))))
+
+
+def _diff_noise(r: np.ndarray, order: int) -> float:
+    d = np.diff(r, order)
+    norm = math.sqrt(math.comb(2 * order, order))
+    return float(1.4826 * np.median(np.abs(d - np.median(d))) / norm)
+
+
+def characterise(pb: Problem, ev: Evaluation, mask: np.ndarray) -> dict:
+    """Where the residual sits: drum angle, spectrum, time trend, correlation with candidate signals."""
+    key = "travel" if "travel" in pb.meas else next(iter(pb.meas))
+    r = (pb.meas[key] - ev.sim[key])[mask]
+    t = pb.t[mask]
+    arc = (pb.lead_s + ev.offset_s + pb.t) * pb.run.drum.speed_kmh / 3.6
+    angle = np.degrees(arc / pb.run.drum.radius_m) % 360.0
+    fc = M.velocity_cutoff_hz(pb.rate_hz)
+    vel = filtered_derivative(pb.t, ev.aux["travel"], fc)
+    signals = {"velocity_sign": np.sign(vel)[mask], "travel": ev.aux["travel"][mask],
+               "velocity": vel[mask], "contact": ev.aux["contact"][mask], "time": t,
+               "tire_force": ev.aux["tire_force"][mask]}
+    drum_hz = 1.0 / pb.period_s
+    return {"channel": key, "by_drum_angle": M.by_angle(r, angle[mask]),
+            "spectrum": M.spectrum(r, pb.rate_hz, drum_hz), "correlation": M.correlations(r, signals),
+            "time_trend": M.time_trend(t, r)}
+
+
+def metrics_for(pb: Problem, ev: Evaluation, mask: np.ndarray) -> dict:
+    rev = revolutions(pb, ev.offset_s)
+    arc = ((pb.lead_s + ev.offset_s + pb.t) * pb.run.drum.speed_kmh / 3.6)
+    circ = 2 * math.pi * pb.run.drum.radius_m
+    out = {}
+    for k in pb.meas:
+        m, s = pb.meas[k][mask], ev.sim[k][mask]
+        out[k] = M.fit_metrics(pb.t[mask], m, s, rev[mask])
+        out[k]["per_bump"] = M.per_bump(m, s, arc[mask] % circ, pb.run.cams, circ,
+                                        after_m=0.3 * circ / max(len(pb.run.cams), 1))
+    return out
+
+
+def discover(pb: Problem, progress: Callable[[str], None] | None = None, candidates=None,
+             max_nfev: int = 60) -> dict:
+    say = progress or (lambda m: None)
+    t_start = _time.perf_counter()
+    obs = pb.observed()
+    off0, _ = align(pb, pb.run)
+    rev = revolutions(pb, off0)
+    train = rev % 2 == 0
+    test = ~train
+    say(f"{pb.path}: baseline (offset {off0:.3f} s, {int(np.unique(rev).size)} revolutions, "
+        f"{pb.rate_hz:.0f} Hz)")
+    base = fit(pb, (), train, test, obs, max_nfev)
+    sigma = noise_level(pb, base.evaluation, test)
+    base_struct = M.structure(base.test_cost, sigma)
+    result = {"path": pb.path, "noise_scaled": sigma, "baseline_fit": base, "fits": [], "time_s": 0.0}
+    if base_struct <= NOISE_STRUCTURE_RATIO * sigma:
+        result.update(verdict="none", best=None)
+        result["time_s"] = _time.perf_counter() - t_start
+        return result
+    names = list(candidates or LIBRARY)
+    fits = []
+    for i, e in enumerate(names):
+        say(f"{pb.path}: candidate {e} ({i + 1}/{len(names)})")
+        fits.append(fit(pb, (e,), train, test, obs, max_nfev))
+
+    def good(f: Fit) -> bool:
+        return f.test_cost < (1 - MIN_GAIN) * base.test_cost and f.ic < base.ic
+
+    def done(f: Fit) -> bool:
+        left = M.structure(f.test_cost, sigma)
+        return left <= NOISE_STRUCTURE_RATIO * sigma or left <= EXPLAINED_REMAINDER * base_struct * 0.5
+
+    ranked = sorted([f for f in fits if good(f)], key=lambda f: f.ic)
+    if ranked and not done(ranked[0]):
+        top = [f.effects[0] for f in ranked[:3]]
+        for a, b in itertools.combinations(top, 2):
+            say(f"{pb.path}: pair {a}+{b}")
+            fits.append(fit(pb, (a, b), train, test, obs, max_nfev))
+        ranked = sorted([f for f in fits if good(f)], key=lambda f: f.ic)
+    result["fits"] = fits
+    best = ranked[0] if ranked else None
+    if best is not None:
+        left = M.structure(best.test_cost, sigma)
+        explained = left <= NOISE_STRUCTURE_RATIO * sigma or left <= EXPLAINED_REMAINDER * base_struct
+    else:
+        explained = False
+    result["ranked"] = ranked
+    result["verdict"] = "explained" if explained else "unexplained"
+    result["best"] = best if explained else None
+    result["time_s"] = _time.perf_counter() - t_start
+    return result
+
+
+def validate_files(paths: list[str], run_path: str, progress=None, sim_dt_s: float | None = None) -> dict:
+    """Read the run and the recordings; discover on each; one report per file plus the overall verdict."""
+    from drive_sim.plant.config import load_run
+
+    from .io import read_recording
+
+    run = load_run(run_path)
+    reports = []
+    for p in paths:
+        rec = read_recording(p, kind="run")
+        pb = make_problem(rec, run, sim_dt_s)
+        res = discover(pb, progress)
+        reports.append((pb, res))
+    from .report import assemble
+
+    return assemble(reports, run_path)

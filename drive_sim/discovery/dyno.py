@@ -1,0 +1,324 @@
+"""Damper dyno recordings: the thesis's velocity-only damper table, what it misses, and the gain.
+
+Baseline (the thesis's damper, SPEC §5): force as a function of damper velocity
+alone, a 36-point table from -v_max to +v_max, linearly interpolated. Fitted by
+linear least squares on hat functions (one unknown per table point).
+
+Candidate extensions, each one named term on top of the table:
+
+- `gas_spring`:        F += A_gas·p_gas + k_gas·(x − x_mid)   [A_gas m², p_gas Pa from the file name, k_gas N/m]
+- `damper_compliance`: F  = LP_τ[T(v)]  (first-order lag of the table force)   [τ s]
+- `temperature_fade`:  F  = T(v)·(1 − β·(θ − 25 °C))                            [β 1/K]
+- `coulomb_friction`:  F += F_c·tanh(v / 2 mm/s)                                [F_c N]
+- `sensor_lag`:        F  = T(v(t − d)) (a pure delay between the force and displacement channels) [d s]
+
+Every model is linear in its table and linear parameters once its nonlinear
+parameters (τ, β) are fixed, so a fit is a bounded scalar search over the
+nonlinear ones around an exact linear solve (variable projection).
+
+Scoring is on data not used for fitting: where several files share a valving
+setting, leave one whole file out; a file alone in its setting is split into
+blocks of whole cycles, alternately fitted and scored.
+"""
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+from scipy.signal import lfilter
+
+from .io import Recording, cycle_starts, read_recording, trim_steady, valving_of
+from .signals import filtered_derivative, rmse
+
+N_TABLE = 36
+T_REF_C = 25.0
+V_EPS = 0.002  # [m/s] smoothing of sign(v) for Coulomb friction
+CANDIDATES = ("gas_spring", "damper_compliance", "temperature_fade", "coulomb_friction", "sensor_lag")
+PARAMS = {
+    "gas_spring": {"A_gas_m2": "m^2", "k_gas_N_per_m": "N/m"},
+    "damper_compliance": {"tau_s": "s"},
+    "temperature_fade": {"beta_per_K": "1/K"},
+    "coulomb_friction": {"F_c_N": "N"},
+    "sensor_lag": {"delay_s": "s"},
+}
+BOUNDS = {"tau_s": (0.0, 0.08), "beta_per_K": (-0.01, 0.03), "delay_s": (0.0, 0.08)}
+
+
+@dataclass
+class DynoData:
+    """One trimmed dyno file, ready to fit: SI units, force oriented to dissipate (F·v > 0 on average)."""
+
+    name: str
+    valving: str
+    t: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    force: np.ndarray
+    temp: np.ndarray
+    p_gas: float
+    cycle: np.ndarray
+    """Whole-cycle index of each sample (counted from the first upward velocity crossing)."""
+    flipped: bool = False
+
+
+def prepare(rec: Recording) -> DynoData:
+    rec = trim_steady(rec)
+    t, x = rec.t, rec.channels["displacement"]
+    v = filtered_derivative(t, x, cutoff_hz=20.0)
+    f = rec.channels["force"]
+    # The load-cell polarity differs between sessions; a damper only dissipates.
+    flipped = float(np.mean(f * v)) < 0
+    f = -f if flipped else f
+    temp = rec.channels.get("temperature", np.full_like(t, T_REF_C))
+    up = cycle_starts(v)
+    cycle = np.searchsorted(up, np.arange(t.size), side="right")
+    return DynoData(Path(rec.path).name, valving_of(rec.path), t, x, v, f, temp,
+                    rec.conditions.get("gas_pressure_Pa", 0.0), cycle, flipped)
+
+
+def hat_basis(v: np.ndarray, knots: np.ndarray) -> np.ndarray:
+    """Hat functions of a piecewise-linear table, linear extrapolation beyond the ends (SPEC §5)."""
+    n = knots.size
+    k = np.clip(np.searchsorted(knots, v) - 1, 0, n - 2)
+    w = (v - knots[k]) / (knots[k + 1] - knots[k])  # may leave [0, 1]: linear extrapolation
+    out = np.zeros((v.size, n))
+    rows = np.arange(v.size)
+    out[rows, k] = 1.0 - w
+    out[rows, k + 1] = w
+    return out
+
+
+@dataclass
+class DamperModel:
+    """The table plus a set of effects; `theta` holds the nonlinear parameters (tau_s, beta_per_K)."""
+
+    effects: tuple[str, ...]
+    knots: np.ndarray
+    theta: dict[str, float] = field(default_factory=dict)
+    coef: np.ndarray | None = None
+    cov: np.ndarray | None = None
+
+    def design(self, d: DynoData) -> np.ndarray:
+        v = np.interp(d.t - self.theta["delay_s"], d.t, d.v) if "sensor_lag" in self.effects else d.v
+        H = hat_basis(v, self.knots)
+        if "temperature_fade" in self.effects:
+            H = H * (1.0 - self.theta["beta_per_K"] * (d.temp - T_REF_C))[:, None]
+        if "damper_compliance" in self.effects and self.theta["tau_s"] > 0:
+            # exact discretisation of dF/dt = (T(v) − F)/τ at the sample step
+            a = np.exp(-float(np.median(np.diff(d.t))) / self.theta["tau_s"])
+            zi = H[0] * a  # start settled on the first sample
+            H = lfilter([1 - a], [1, -a], H, axis=0, zi=zi[None, :])[0]
+        cols = [H]
+        if "gas_spring" in self.effects:
+            cols += [np.full((d.t.size, 1), d.p_gas), (d.x - 0.5 * (d.x.min() + d.x.max()))[:, None]]
+        if "coulomb_friction" in self.effects:
+            cols.append(np.tanh(d.v / V_EPS)[:, None])
+        return np.hstack(cols)
+
+    def n_params(self) -> int:
+        return N_TABLE + sum(len(PARAMS[e]) for e in self.effects)
+
+    def fit_linear(self, data: list[DynoData], with_cov: bool = False) -> float:
+        """Exact linear solve for the table and linear parameters; returns the SSE."""
+        X = np.vstack([self.design(d) for d in data])
+        y = np.concatenate([d.force for d in data])
+        # a light second-difference penalty keeps table points without data well defined
+        D = np.diff(np.eye(N_TABLE), 2, axis=0)
+        D = np.hstack([D, np.zeros((D.shape[0], X.shape[1] - N_TABLE))]) * (1e-3 * np.sqrt(len(y)) * np.std(y) / 100)
+        # normal equations: 38 unknowns against thousands of samples, well conditioned by the penalty
+        N = X.T @ X + D.T @ D
+        N[np.diag_indices_from(N)] += 1e-9 * np.trace(N) / N.shape[0]
+        self.coef = np.linalg.solve(N, X.T @ y)
+        r = y - X @ self.coef
+        sse = float(r @ r)
+        if with_cov:
+            # Jacobian uncertainty, inflated for the residual's autocorrelation (samples are not independent)
+            rho = float(np.corrcoef(r[:-1], r[1:])[0, 1]) if r.size > 3 else 0.0
+            inflate = (1 + rho) / max(1 - rho, 1e-3)
+            s2 = sse / max(len(y) - X.shape[1], 1) * inflate
+            self.cov = s2 * np.linalg.inv(N)
+        return sse
+
+    def fit(self, data: list[DynoData]) -> "DamperModel":
+        nonlin = [p for e in self.effects for p in PARAMS[e] if p in BOUNDS]
+        if not nonlin:
+            self.fit_linear(data, with_cov=True)
+            return self
+        # one nonlinear parameter at a time (coordinate search; two rounds suffice for these)
+        for p in nonlin:
+            self.theta.setdefault(p, 0.5 * sum(BOUNDS[p]) if p in ("tau_s", "delay_s") else 0.0)
+        for _ in range(2 if len(nonlin) > 1 else 1):
+            for p in nonlin:
+                def sse(val: float, p: str = p) -> float:
+                    self.theta[p] = val
+                    return self.fit_linear(data)
+                res = minimize_scalar(sse, bounds=BOUNDS[p], method="bounded", options={"xatol": 1e-5 if p == "beta_per_K" else 1e-4})
+                self.theta[p] = float(res.x)
+        self.theta_std = self._theta_std(data, nonlin)
+        return self
+
+    def _theta_std(self, data: list[DynoData], nonlin: list[str]) -> dict[str, float]:
+        """Std of the nonlinear parameters from the curvature of the profiled SSE."""
+        out = {}
+        n = sum(d.t.size for d in data)
+        for p in nonlin:
+            p0 = self.theta[p]
+            h = 1e-3 * (BOUNDS[p][1] - BOUNDS[p][0])
+            f0 = self.fit_linear(data)
+            self.theta[p] = p0 + h
+            fp = self.fit_linear(data)
+            self.theta[p] = p0 - h
+            fm = self.fit_linear(data)
+            self.theta[p] = p0
+            curv = (fp - 2 * f0 + fm) / h**2
+            s2 = f0 / max(n - self.n_params(), 1)
+            out[p] = float(np.sqrt(2 * s2 / curv)) if curv > 0 else float("inf")
+        self.fit_linear(data, with_cov=True)
+        return out
+
+    def predict(self, d: DynoData) -> np.ndarray:
+        return self.design(d) @ self.coef
+
+    def parameters(self) -> dict[str, tuple[float, float]]:
+        """Effect parameters (name -> (value, std)), SI units."""
+        out: dict[str, tuple[float, float]] = {}
+        i = N_TABLE
+        std_theta = getattr(self, "theta_std", {})
+        for e in self.effects:
+            for p in PARAMS[e]:
+                if p in BOUNDS:
+                    out[p] = (self.theta[p], std_theta.get(p, float("nan")))
+                else:
+                    out[p] = (float(self.coef[i]), float(np.sqrt(max(self.cov[i, i], 0.0))))
+                    i += 1
+        return out
+
+
+def folds(data: list[DynoData], block_cycles: int = 2) -> list[tuple[list[DynoData], list[DynoData]]]:
+    """(train, test) splits: leave one whole file out within a valving group; whole-cycle blocks for a lone file."""
+    out = []
+    groups: dict[str, list[DynoData]] = {}
+    for d in data:
+        groups.setdefault(d.valving, []).append(d)
+    for members in groups.values():
+        if len(members) > 1:
+            for i, d in enumerate(members):
+                out.append(([m for j, m in enumerate(members) if j != i], [d]))
+        else:
+            d = members[0]
+            block = (d.cycle // block_cycles) % 2
+            a, b = _subset(d, block == 0), _subset(d, block == 1)
+            out += [([a], [b]), ([b], [a])]
+    return out
+
+
+def _subset(d: DynoData, mask: np.ndarray) -> DynoData:
+    return DynoData(d.name, d.valving, d.t[mask], d.x[mask], d.v[mask], d.force[mask], d.temp[mask], d.p_gas, d.cycle[mask], d.flipped)
+
+
+def knots_for(data: list[DynoData]) -> np.ndarray:
+    vmax = max(float(np.abs(d.v).max()) for d in data)
+    return np.linspace(-vmax, vmax, N_TABLE)
+
+
+@dataclass
+class CandidateScore:
+    effects: tuple[str, ...]
+    heldout_rmse: float
+    per_file: dict[str, float]
+    ic: float
+    n_params: int
+
+
+def score(effects: tuple[str, ...], splits) -> CandidateScore:
+    """Held-out RMSE over all folds, and an information criterion on it.
+
+    IC = n_eff·ln(MSE_heldout) + k·ln(n_eff): the held-out error, with a BIC-like
+    penalty per parameter; n_eff counts whole cycles scored (samples within a
+    cycle are strongly correlated, so counting samples would make the penalty vanish).
+    """
+    sq, n, per_file, n_cycles = 0.0, 0, {}, 0
+    for train, test in splits:
+        m = DamperModel(effects, knots_for(train)).fit(train)
+        for d in test:
+            r = d.force - m.predict(d)
+            sq += float(r @ r)
+            n += r.size
+            n_cycles += int(np.unique(d.cycle).size)
+            per_file.setdefault(d.name, []).append(r)
+    per_file = {k: rmse(np.concatenate(v)) for k, v in per_file.items()}
+    mse = sq / n
+    k = N_TABLE + sum(len(PARAMS[e]) for e in effects)
+    return CandidateScore(effects, float(np.sqrt(mse)), per_file, n_cycles * np.log(mse) + k * np.log(n_cycles), k)
+
+
+def residual_evidence(d: DynoData, r: np.ndarray) -> dict[str, float]:
+    """Correlations of a residual with the candidate signals."""
+    def corr(a):
+        a = np.asarray(a, float)
+        return float(np.corrcoef(r, a)[0, 1]) if np.std(a) > 0 else 0.0
+    acc = np.gradient(d.v, d.t)
+    near_rev = np.abs(d.v) < 0.2 * np.abs(d.v).max()
+    return {
+        "corr_velocity_sign": corr(np.sign(d.v)),
+        "corr_position": corr(d.x),
+        "corr_acceleration": corr(acc),
+        "corr_temperature": corr(d.temp),
+        "rmse_near_reversal_N": rmse(r[near_rev]),
+        "rmse_elsewhere_N": rmse(r[~near_rev]),
+    }
+
+
+def analyse(paths: list[str | Path], progress=None, candidates: tuple[str, ...] = CANDIDATES) -> dict:
+    """Baseline, every candidate and every pair, each scored on held-out files/cycles; best first."""
+    data = [prepare(read_recording(p, kind="dyno")) for p in paths]
+    splits = folds(data)
+    say = progress or (lambda msg: None)
+    combos = [()] + [(e,) for e in candidates] + list(itertools.combinations(candidates, 2))
+    scores = []
+    for i, c in enumerate(combos):
+        say(f"dyno: scoring {'+'.join(c) or 'baseline'} ({i + 1}/{len(combos)})")
+        scores.append(score(c, splits))
+    base = scores[0]
+    groups: dict[str, list[DynoData]] = {}
+    for d in data:
+        groups.setdefault(d.valving, []).append(d)
+    # the table belongs to a valving setting: final models are fitted per group on all its files
+    full = {c: {g: DamperModel(c, knots_for(ms)).fit(ms) for g, ms in groups.items()} for c in combos}
+    ranked = sorted(scores[1:], key=lambda s: s.ic)
+    findings = []
+    for s in ranked:
+        gain = 1.0 - s.heldout_rmse / base.heldout_rmse
+        if s.ic >= base.ic or gain <= 0:
+            continue
+        params, unc = {}, {}
+        for g, m in full[s.effects].items():
+            varied_p = len({d.p_gas for d in groups[g]}) > 1
+            for k, (v, u) in m.parameters().items():
+                if k == "A_gas_m2" and not varied_p:
+                    continue  # one gas pressure only: the offset is the table's, not identifiable
+                params[f"{k}@{g}"], unc[f"{k}@{g}"] = v, u
+        findings.append({
+            "effect": "+".join(s.effects),
+            "effects": list(s.effects),
+            "parameters": params,
+            "uncertainty": unc,
+            "gain": gain,
+            "evidence": {"heldout_rmse_N": s.heldout_rmse, "ic": s.ic, "delta_ic": s.ic - base.ic,
+                         "n_params": s.n_params, "heldout_rmse_per_file_N": s.per_file},
+        })
+    evidence = {d.name: residual_evidence(d, d.force - full[()][d.valving].predict(d)) for d in data}
+    return {
+        "kind": "dyno",
+        "files": [d.name for d in data],
+        "flipped_polarity": [d.name for d in data if d.flipped],
+        "baseline": {"model": "force = table(velocity), 36 points", "rmse": base.heldout_rmse,
+                     "rmse_per_file": base.per_file, "ic": base.ic, "residual": evidence},
+        "candidates": [{"effects": list(s.effects), "heldout_rmse": s.heldout_rmse, "ic": s.ic} for s in scores],
+        "findings": findings,
+        "verdict": "explained" if findings else "none",
+        "_models": full, "_data": data,
+    }

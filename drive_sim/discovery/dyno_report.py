@@ -1,0 +1,119 @@
+"""Words and plots for a dyno analysis (`dyno.analyse`)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def public(result: dict) -> dict:
+    """The JSON part of a dyno result (drops the fitted model objects)."""
+    return {k: v for k, v in result.items() if not k.startswith("_")}
+
+
+def plots(result: dict, out_dir: str | Path, prefix: str = "discovery_dyno") -> list[Path]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    models, data = result["_models"], result["_data"]
+    best = tuple(result["findings"][0]["effects"]) if result["findings"] else ()
+    made = []
+
+    # 1. held-out error of every candidate
+    cands = sorted(result["candidates"], key=lambda c: c["heldout_rmse"])
+    fig, ax = plt.subplots(figsize=(8, 0.35 * len(cands) + 1.2))
+    names = ["+".join(c["effects"]) or "baseline (table of v)" for c in cands]
+    ax.barh(names, [c["heldout_rmse"] for c in cands], color=["C3" if not c["effects"] else "C0" for c in cands])
+    ax.invert_yaxis()
+    ax.set_xlabel("RMSE on held-out files / cycles [N]")
+    ax.set_title("Damper dyno: candidate models scored on data not used for fitting")
+    fig.tight_layout()
+    made.append(_save(fig, out_dir / f"{prefix}_candidates.png"))
+
+    # 2. force loops: measured, baseline, best, for up to four files of different valving
+    shown, seen = [], set()
+    for d in data:
+        if d.valving not in seen:
+            shown.append(d)
+            seen.add(d.valving)
+    shown = shown[:4]
+    fig, axes = plt.subplots(2, len(shown), figsize=(4.2 * len(shown), 7), squeeze=False)
+    for j, d in enumerate(shown):
+        sel = (d.cycle >= d.cycle.min() + 1) & (d.cycle <= d.cycle.min() + 2)
+        base = models[()][d.valving].predict(d)
+        ext = models[best][d.valving].predict(d) if best else base
+        for i, xs in enumerate((d.v, d.x)):
+            ax = axes[i, j]
+            scale = 1e3
+            ax.plot(xs[sel] * scale, d.force[sel], "k.", ms=2, label="measured")
+            ax.plot(xs[sel] * scale, base[sel], "C3-", lw=1, label="baseline: table of v")
+            if best:
+                ax.plot(xs[sel] * scale, ext[sel], "C0-", lw=1, label="+".join(best))
+            ax.set_xlabel("velocity [mm/s]" if i == 0 else "displacement [mm]")
+            ax.set_ylabel("force [N]")
+            ax.grid(alpha=0.3)
+        axes[0, j].set_title(d.name.replace(".csv", ""), fontsize=8)
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    made.append(_save(fig, out_dir / f"{prefix}_loops.png"))
+
+    # 3. residual over two cycles, baseline vs best
+    fig, axes = plt.subplots(len(shown), 1, figsize=(9, 2.2 * len(shown)), squeeze=False)
+    for j, d in enumerate(shown):
+        sel = (d.cycle >= d.cycle.min() + 1) & (d.cycle <= d.cycle.min() + 2)
+        ax = axes[j, 0]
+        t = d.t[sel] - d.t[sel][0]
+        ax.plot(t, (d.force - models[()][d.valving].predict(d))[sel], "C3", lw=1, label="baseline residual")
+        if best:
+            ax.plot(t, (d.force - models[best][d.valving].predict(d))[sel], "C0", lw=1, label="after " + "+".join(best))
+        ax2 = ax.twinx()
+        ax2.plot(t, d.v[sel] * 1e3, "k:", lw=0.8)
+        ax2.set_ylabel("v [mm/s]", fontsize=7)
+        ax.set_ylabel("residual [N]")
+        ax.set_title(d.name.replace(".csv", ""), fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7, loc="upper right")
+    axes[-1, 0].set_xlabel("time in the cycle [s]")
+    fig.tight_layout()
+    made.append(_save(fig, out_dir / f"{prefix}_residual.png"))
+    return made
+
+
+def _save(fig, path: Path) -> Path:
+    fig.savefig(path, dpi=90)
+    import matplotlib.pyplot as plt
+    plt.close(fig)
+    return path
+
+
+def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None = None) -> str:
+    base = result["baseline"]
+    lines = ["# Damper dyno: what a velocity-only table misses", ""]
+    lines.append(f"Files: {len(result['files'])}. Baseline (force = 36-point table of velocity, per valving "
+                 f"setting): held-out RMSE **{base['rmse']:.1f} N**.")
+    if result["flipped_polarity"]:
+        lines.append(f"Force polarity was inverted (power generated, not dissipated) in: "
+                     f"{', '.join(result['flipped_polarity'])}; those forces were negated.")
+    lines += ["", "| model | held-out RMSE [N] | IC |", "|---|---|---|"]
+    for c in sorted(result["candidates"], key=lambda c: c["ic"]):
+        lines.append(f"| {'+'.join(c['effects']) or 'baseline'} | {c['heldout_rmse']:.1f} | {c['ic']:.0f} |")
+    lines.append("")
+    if result["findings"]:
+        f = result["findings"][0]
+        lines.append(f"Best by the information criterion: **{f['effect']}**, held-out gain "
+                     f"{100 * f['gain']:.0f} % (RMSE {f['evidence']['heldout_rmse_N']:.1f} N).")
+        lines += ["", "| parameter | value | ± 1σ |", "|---|---|---|"]
+        for k, v in f["parameters"].items():
+            lines.append(f"| {k} | {v:.4g} | {f['uncertainty'][k]:.2g} |")
+    else:
+        lines.append("No candidate improves on the baseline on held-out data.")
+    if images:
+        lines.append("")
+        for p in images:
+            rel = Path(p).relative_to(rel_to) if rel_to else Path(p)
+            lines.append(f"![{Path(p).stem}]({rel.as_posix()})")
+    return "\n".join(lines) + "\n"
+

@@ -1,0 +1,237 @@
+"""The report of a suspension-run discovery: JSON per SPEC §6, markdown in words, plots."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from . import metrics as M
+from .discover import Fit, Problem, characterise, metrics_for, revolutions
+from .effects import LIBRARY
+
+
+def _params(f: Fit) -> tuple[dict, dict]:
+    vals = {k.split(".")[-1]: v for k, v in f.values.items() if k.startswith("effects.")}
+    std = {k.split(".")[-1]: f.std[k] for k in f.values if k.startswith("effects.")}
+    return vals, std
+
+
+def _free(f: Fit) -> dict:
+    return {k: v for k, v in f.values.items() if not k.startswith("effects.")}
+
+
+def file_report(pb: Problem, res: dict) -> dict:
+    base: Fit = res["baseline_fit"]
+    rev = revolutions(pb, base.offset_s)
+    test = rev % 2 == 1
+    out = {
+        "path": pb.path, "verdict": res["verdict"], "seconds": res["time_s"],
+        "alignment": {"offset_s": base.offset_s, "lead_in_s": pb.lead_s,
+                      "drum_phase_deg": math.degrees(((pb.lead_s + base.offset_s) * pb.run.drum.speed_kmh / 3.6
+                                                      / pb.run.drum.radius_m) % (2 * math.pi)),
+                      "rate_hz": pb.rate_hz, "revolutions": int(np.unique(rev).size),
+                      "held_out": "odd revolutions (fitted on even ones)"},
+        "noise_scaled": res["noise_scaled"],
+        "baseline": {"rmse": base.test_rmse.get("travel", next(iter(base.test_rmse.values()))),
+                     "rmse_by_channel": base.test_rmse, "free_parameters": _free(base),
+                     "metrics": metrics_for(pb, base.evaluation, test),
+                     "residual": characterise(pb, base.evaluation, test)},
+        "candidates": [{"effects": list(f.effects), "heldout_cost": f.test_cost, "ic": f.ic,
+                        "gain": 1 - f.test_cost / base.test_cost, "parameters": _params(f)[0],
+                        "seconds": f.seconds} for f in res["fits"]],
+        "findings": [],
+    }
+    sigma = res["noise_scaled"]
+    if res["verdict"] == "explained":
+        best = res["best"]
+        for f in [best] + [g for g in res["ranked"] if g is not best and
+                           M.structure(g.test_cost, sigma) <= M.structure(best.test_cost, sigma) * 1.5 + 0.5 * sigma]:
+            vals, std = _params(f)
+            out["findings"].append({
+                "effect": "+".join(f.effects), "effects": list(f.effects), "parameters": vals, "uncertainty": std,
+                "assumed": {k.split(".")[-1]: v for k, v in f.fixed.items() if not isinstance(v, (dict, str))},
+                "gain": 1 - f.test_cost / base.test_cost,
+                "evidence": {"heldout_rmse_before": base.test_rmse, "heldout_rmse_after": f.test_rmse,
+                             "delta_ic": f.ic - base.ic, "n_params": f.n_params,
+                             "structure_left_over_noise": M.structure(f.test_cost, sigma) / sigma,
+                             "meaning": " / ".join(LIBRARY[e].meaning for e in f.effects)},
+            })
+        out["after"] = {"metrics": metrics_for(pb, best.evaluation, test),
+                        "residual": characterise(pb, best.evaluation, test)}
+    elif res["verdict"] == "unexplained":
+        ch = out["baseline"]["residual"]
+        best_partial = res["ranked"][0] if res.get("ranked") else None
+        out["where"] = {
+            "drum_angle_deg": ch["by_drum_angle"]["worst_deg"],
+            "share_in_worst_quarter_of_angles": ch["by_drum_angle"]["share_in_worst_quarter"],
+            "frequency_hz": ch["spectrum"]["dominant_hz"],
+            "drum_orders": ch["spectrum"]["dominant_orders"],
+            "time_trend": ch["time_trend"],
+            "structure_over_noise": M.structure(base.test_cost, sigma) / sigma,
+            "best_partial_candidate": ("+".join(best_partial.effects) if best_partial else None),
+            "best_partial_gain": (1 - best_partial.test_cost / base.test_cost) if best_partial else 0.0,
+        }
+    out["_pb"], out["_res"] = pb, res
+    return out
+
+
+def assemble(reports: list[tuple[Problem, dict]], run_path: str) -> dict:
+    files = [file_report(pb, res) for pb, res in reports]
+    verdicts = {f["verdict"] for f in files}
+    verdict = "unexplained" if "unexplained" in verdicts else "explained" if "explained" in verdicts else "none"
+    findings = sorted([{**f0, "file": f["path"]} for f in files for f0 in f["findings"]],
+                      key=lambda x: -x["gain"])
+    base_rmse = float(np.sqrt(np.mean([f["baseline"]["rmse"] ** 2 for f in files])))
+    return {"kind": "run", "run": str(run_path), "verdict": verdict, "findings": findings,
+            "baseline": {"rmse": base_rmse, "per_file": {f["path"]: f["baseline"] for f in files}},
+            "files": files}
+
+
+def public(result: dict) -> dict:
+    def strip(o):
+        if isinstance(o, dict):
+            return {k: strip(v) for k, v in o.items() if not str(k).startswith("_")}
+        if isinstance(o, list):
+            return [strip(v) for v in o]
+        return o
+    out = strip(result)
+    for f in out.get("files", []):
+        f.pop("baseline", None)  # already under baseline.per_file
+    return out
+
+
+# --- plots ------------------------------------------------------------------------
+
+def plots(result: dict, out_dir: str | Path, prefix: str = "") -> list[Path]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    made = []
+    for f in result["files"]:
+        pb, res = f["_pb"], f["_res"]
+        stem = prefix + Path(pb.path).stem.replace(":", "_")
+        base = res["baseline_fit"]
+        best = res.get("best")
+        key = "travel" if "travel" in pb.meas else next(iter(pb.meas))
+        rev = revolutions(pb, base.offset_s)
+        sel = (rev >= rev.min() + 1) & (rev <= rev.min() + 2)
+        if not sel.any():
+            sel = np.ones_like(rev, bool)
+        t = pb.t[sel]
+        fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+        axes[0].plot(t, pb.meas[key][sel] * 1e3, "k.", ms=1.5, label="measured")
+        axes[0].plot(t, base.evaluation.sim[key][sel] * 1e3, "C3", lw=1, label="baseline (run file)")
+        if best is not None:
+            axes[0].plot(t, best.evaluation.sim[key][sel] * 1e3, "C0", lw=1, label="with " + "+".join(best.effects))
+        axes[0].set_ylabel(f"{key} [mm]")
+        axes[0].legend(fontsize=8)
+        axes[0].set_title(f"{Path(pb.path).name}: verdict {res['verdict']}", fontsize=9)
+        axes[1].plot(t, (pb.meas[key] - base.evaluation.sim[key])[sel] * 1e3, "C3", lw=0.8, label="residual, baseline")
+        if best is not None:
+            axes[1].plot(t, (pb.meas[key] - best.evaluation.sim[key])[sel] * 1e3, "C0", lw=0.8, label="residual, after")
+        axes[1].set_ylabel("residual [mm]")
+        axes[1].set_xlabel("recording time [s]")
+        axes[1].legend(fontsize=8)
+        for ax in axes:
+            ax.grid(alpha=0.3)
+        fig.tight_layout()
+        made.append(_save(fig, out_dir / f"{stem}_overlay.png"))
+
+        ch = f["baseline"]["residual"]
+        fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
+        rms = np.array(ch["by_drum_angle"]["rms"]) * 1e3
+        centres = (np.arange(rms.size) + 0.5) * ch["by_drum_angle"]["bin_deg"]
+        axes[0].bar(centres, rms, width=ch["by_drum_angle"]["bin_deg"] * 0.9, color="C3", label="baseline")
+        if "after" in f:
+            rms2 = np.array(f["after"]["residual"]["by_drum_angle"]["rms"]) * 1e3
+            axes[0].bar(centres, rms2, width=ch["by_drum_angle"]["bin_deg"] * 0.5, color="C0", label="after")
+        axes[0].set_xlabel("drum angle [deg]")
+        axes[0].set_ylabel("RMS residual [mm]")
+        axes[0].legend(fontsize=8)
+        r = (pb.meas[key] - base.evaluation.sim[key])
+        fr = np.fft.rfftfreq(r.size, 1 / pb.rate_hz)
+        axes[1].semilogy(fr[1:], np.abs(np.fft.rfft(r - r.mean()))[1:] + 1e-12, "C3", lw=0.8, label="baseline")
+        if best is not None:
+            r2 = pb.meas[key] - best.evaluation.sim[key]
+            axes[1].semilogy(fr[1:], np.abs(np.fft.rfft(r2 - r2.mean()))[1:] + 1e-12, "C0", lw=0.8, label="after")
+        axes[1].set_xlim(0, min(100.0, pb.rate_hz / 2))
+        axes[1].set_xlabel("frequency [Hz]")
+        axes[1].set_ylabel("|FFT| of residual")
+        axes[1].legend(fontsize=8)
+        fig.tight_layout()
+        made.append(_save(fig, out_dir / f"{stem}_residual.png"))
+    return made
+
+
+def _save(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+# --- words ------------------------------------------------------------------------
+
+def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None = None) -> str:
+    lines = ["# Validation report", "", f"Run file: `{result['run']}`. Overall verdict: **{result['verdict']}**.", ""]
+    for f in result["files"]:
+        b = f["baseline"]
+        m = b["metrics"]
+        lines.append(f"## {Path(f['path']).name}")
+        al = f["alignment"]
+        lines.append(f"Aligned at offset {al['offset_s']:.4f} s (drum phase {al['drum_phase_deg']:.1f}° at the first "
+                     f"sample), {al['revolutions']} revolutions at {al['rate_hz']:.0f} Hz; scored on the "
+                     f"{al['held_out']}.")
+        lines.append("")
+        lines += ["| channel | RMSE [mm] | NRMSE | velocity RMSE [mm/s] | peak RMSE [mm] |", "|---|---|---|---|---|"]
+        for ch, mm in m.items():
+            lines.append(f"| {ch} | {1e3 * mm['rmse']:.2f} | {mm['nrmse']:.3f} | {1e3 * mm['velocity_rmse']:.1f} | "
+                         f"{1e3 * mm['peak_rmse']:.2f} |")
+        bumps = next(iter(m.values()))["per_bump"]
+        lines.append("")
+        lines.append("Per bump (baseline RMSE): " + ", ".join(
+            f"cam {p['cam']} ({1e3 * p['height_m']:.0f} mm) {1e3 * p['rmse']:.2f} mm" for p in bumps) + ".")
+        ch = b["residual"]
+        corr = ", ".join(f"{k} {v:+.2f}" for k, v in ch["correlation"].items())
+        lines.append(f"Residual: largest at drum angles {', '.join(f'{a:.0f}°' for a in ch['by_drum_angle']['worst_deg'])}; "
+                     f"dominant frequencies {', '.join(f'{x:.1f} Hz' for x in ch['spectrum']['dominant_hz'])}; "
+                     f"correlation with {corr}.")
+        lines.append("")
+        if f["verdict"] == "none":
+            lines.append("The baseline fits to the noise level: nothing to explain.")
+        elif f["verdict"] == "explained":
+            fd = f["findings"][0]
+            params = ", ".join(f"{k} = {v:.4g} ± {fd['uncertainty'][k]:.2g}" for k, v in fd["parameters"].items())
+            lines.append(f"**What the simulation got wrong, and why:** {fd['evidence']['meaning']} "
+                         f"(`{fd['effect']}`). Extension fitted on the even revolutions: {params or 'no parameter'}"
+                         + (f" (assumed {fd['assumed']})" if fd["assumed"] else "") + ". "
+                         f"On the held-out revolutions the RMSE falls by {100 * fd['gain']:.0f} % "
+                         f"(information criterion {fd['evidence']['delta_ic']:+.0f}); what is left is "
+                         f"{fd['evidence']['structure_left_over_noise']:.2f}× the noise level in structure.")
+            if len(f["findings"]) > 1:
+                lines.append("Alternatives that fit nearly as well: " +
+                             ", ".join(f"`{x['effect']}` ({100 * x['gain']:.0f} %)" for x in f["findings"][1:]) + ".")
+        else:
+            w = f["where"]
+            lines.append(f"**Unexplained.** Structure {w['structure_over_noise']:.1f}× the noise level remains and no "
+                         f"candidate accounts for it (best partial: `{w['best_partial_candidate']}`, "
+                         f"{100 * w['best_partial_gain']:.0f} %). It sits at drum angles "
+                         f"{', '.join(f'{a:.0f}°' for a in w['drum_angle_deg'])}, at "
+                         f"{', '.join(f'{x:.1f} Hz' for x in w['frequency_hz'])} "
+                         f"(drum orders {', '.join(f'{o:.1f}' for o in w['drum_orders'])}); RMS trend over time "
+                         f"{100 * w['time_trend']:+.0f} %.")
+        lines.append("")
+    if images:
+        for p in images:
+            rel = Path(p)
+            if rel_to is not None:
+                try:
+                    rel = Path(p).resolve().relative_to(Path(rel_to).resolve())
+                except ValueError:
+                    pass
+            lines.append(f"![{Path(p).stem}]({rel.as_posix()})")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,454 @@
+"""Run files (SPEC §6): the rig, the drum, the cams, the sensor and the effects.
+
+`load_run(path)` reads a YAML run file into a validated `RunConfig`. Every error
+names the file, the line and the field (``rig.tire.k_N_per_m``) and says what was
+expected. The SPEC §6 `quarter_car` example is read exactly as written; the other
+rig types (`front_fork`, `swingarm`) and the `effects` and `free` blocks are ours.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+G = 9.81
+"""Gravity [m/s²], used only for the static tire load N_eq."""
+
+
+class RunFileError(ValueError):
+    """A run file that cannot be used: carries `file`, `line` and `field`."""
+
+    def __init__(self, file: str, line: int | None, field: str, message: str):
+        self.file, self.line, self.field, self.message = file, line, field, message
+        where = f"{file}:{line}" if line is not None else file
+        super().__init__(f"{where}: {field}: {message}")
+
+
+class _LocatedError(ValueError):
+    """A whole-run check that knows which field it is about (`loc`, as pydantic spells it)."""
+
+    def __init__(self, loc: tuple, message: str):
+        super().__init__(message)
+        self.loc = loc
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+# --- components -------------------------------------------------------------------
+
+class LinearSpring(_Model):
+    """Linear coil or air spring, force = k·travel (thesis §2.3, linear choice)."""
+
+    k_N_per_m: float = Field(gt=0)
+
+
+class TableSpring(_Model):
+    """Spring dyno curve: force vs travel, compression and rebound branches (thesis §2.3).
+
+    Travel values are spring compressions [m] from the free length; the estimated
+    initial (static) compression is subtracted so that zero travel is equilibrium.
+    """
+
+    compression_travel_m: list[float] = Field(min_length=2)
+    compression_force_N: list[float] = Field(min_length=2)
+    rebound_travel_m: list[float] = Field(min_length=2)
+    rebound_force_N: list[float] = Field(min_length=2)
+    initial_compression_m: float = 0.0
+
+    @model_validator(mode="after")
+    def _check(self) -> "TableSpring":
+        for branch in ("compression", "rebound"):
+            x = getattr(self, f"{branch}_travel_m")
+            f = getattr(self, f"{branch}_force_N")
+            if len(x) != len(f):
+                raise ValueError(f"{branch}_travel_m and {branch}_force_N must have equal length")
+            if any(b <= a for a, b in zip(x, x[1:])):
+                raise ValueError(f"{branch}_travel_m must be strictly increasing")
+        return self
+
+
+class LinearDamper(_Model):
+    """Two-coefficient damper (thesis §2.4): compression while travel velocity > 0."""
+
+    c_compression_Ns_per_m: float = Field(ge=0)
+    c_rebound_Ns_per_m: float = Field(ge=0)
+
+
+class TableDamper(_Model):
+    """Damper dyno table (thesis §2.4): ~36 forces at velocities −1..+1 m/s (rebound negative)."""
+
+    velocity_m_per_s: list[float] = Field(min_length=3)
+    force_N: list[float] = Field(min_length=3)
+
+    @model_validator(mode="after")
+    def _check(self) -> "TableDamper":
+        if len(self.velocity_m_per_s) != len(self.force_N):
+            raise ValueError("velocity_m_per_s and force_N must have equal length")
+        v = self.velocity_m_per_s
+        if any(b <= a for a, b in zip(v, v[1:])):
+            raise ValueError("velocity_m_per_s must be strictly increasing")
+        return self
+
+
+class Tire(_Model):
+    """Tire (thesis §2.5): point contact, the 180-ray area model, or its volume variant.
+
+    `k_N_per_m` is the linear (point) stiffness; it also sets the static deflection
+    N_eq/k2 that raises the road. `k_area_N_per_m2` / `k_volume_N_per_m3` are the
+    area/volume stiffnesses; left out, they are derived so that the area tire has the
+    point tire's stiffness at equilibrium on a flat road.
+    """
+
+    model: Literal["point", "area", "volume"] = "point"
+    k_N_per_m: float = Field(gt=0)
+    c_Ns_per_m: float = Field(ge=0)
+    radius_m: float = Field(gt=0)
+    section_radius_m: float | None = Field(default=None, gt=0)
+    """r_tire: the tire's cross-section radius [m] (max radial compression); default 0.15·radius."""
+    k_area_N_per_m2: float | None = Field(default=None, gt=0)
+    k_volume_N_per_m3: float | None = Field(default=None, gt=0)
+    rays: int = Field(default=180, ge=8, le=2000)
+    lift: bool = False
+    """Wheel lift (thesis §2.6): force never below −N_eq, exactly −N_eq while airborne."""
+    frame_coupling: bool = False
+    """Eq. 1.25: shift the road seen by the tire with the sprung mass's rotation."""
+    rolling_resistance: float = Field(default=0.015, ge=0)
+    """Rolling-resistance coefficient [-], loads the drum (coupling only)."""
+
+    @property
+    def r_tire(self) -> float:
+        return self.section_radius_m if self.section_radius_m is not None else 0.15 * self.radius_m
+
+
+Spring = Annotated[Union[LinearSpring, TableSpring], Field(union_mode="left_to_right")]
+Damper = Annotated[Union[LinearDamper, TableDamper], Field(union_mode="left_to_right")]
+
+
+# --- rigs -------------------------------------------------------------------------
+
+class _RigBase(_Model):
+    m1_kg: float = Field(gt=0)
+    m2_kg: float = Field(gt=0)
+    spring: Spring
+    damper: Damper
+    tire: Tire
+
+
+class QuarterCar(_RigBase):
+    """SPEC §5's conventional 2-DOF, exactly as written (the reference rig)."""
+
+    type: Literal["quarter_car"]
+
+    def static_tire_load_N(self) -> float:
+        """N_eq = (m1 + m2)·g [N]: the whole weight rests on the tire."""
+        return (self.m1_kg + self.m2_kg) * G
+
+
+class FrontFork(_RigBase):
+    """Front fork on the rig's rotating beam (thesis §2.2.1, our planar reading).
+
+    The beam turns about the pivot on the drum structure (origin). The sprung
+    mass's centre of gravity sits at radius `l2_m`, the fork's top mount at radius
+    `l1_m` along the beam, whose rest angle to the horizontal is `alpha0_deg`. The
+    fork, rigid with the beam, points down at `gamma0_deg` to the vertical at rest;
+    `l3_m` is its rest length from the top mount to the wheel centre.
+    """
+
+    type: Literal["front_fork"]
+    l1_m: float = Field(gt=0)
+    l2_m: float = Field(gt=0)
+    l3_m: float = Field(gt=0)
+    alpha0_deg: float = 0.0
+    gamma0_deg: float = 20.0
+    formulation: Literal["exact", "lever"] = "exact"
+
+    def static_tire_load_N(self) -> float:
+        """N_eq from the moment balance about the beam pivot (cf. eq. 1.18) [N]."""
+        import math
+        a0, g0 = math.radians(self.alpha0_deg), math.radians(self.gamma0_deg)
+        x_wheel = self.l1_m * math.cos(a0) + self.l3_m * math.sin(g0)
+        return self.m2_kg * G + self.m1_kg * G * self.l2_m * math.cos(a0) / x_wheel
+
+
+class Swingarm(_RigBase):
+    """Rear swingarm with coilover (thesis §2.2.2, our planar reading).
+
+    The frame (sprung mass, CoG at radius `l2_m`) turns about the beam pivot at the
+    origin. Hardpoints in the frame's rest coordinates [m]: swingarm pivot `a`,
+    upper shock mount `s`; on the swingarm: lower shock mount `b`, wheel centre `c`.
+    """
+
+    type: Literal["swingarm"]
+    l2_m: float = Field(gt=0)
+    a_m: tuple[float, float]
+    b_m: tuple[float, float]
+    c_m: tuple[float, float]
+    s_m: tuple[float, float]
+    formulation: Literal["exact", "lever"] = "exact"
+
+    def static_tire_load_N(self) -> float:
+        """N_eq from the moment balance about the beam pivot (cf. eq. 1.19) [N]."""
+        return self.m2_kg * G + self.m1_kg * G * self.l2_m / self.c_m[0]
+
+    @model_validator(mode="after")
+    def _check(self) -> "Swingarm":
+        if self.c_m[0] <= 0:
+            raise ValueError("c_m: the wheel centre must lie at positive x (ahead of the beam pivot)")
+        return self
+
+
+Rig = Annotated[Union[QuarterCar, FrontFork, Swingarm], Field(discriminator="type")]
+
+
+# --- drum, cams, sensor -------------------------------------------------------------
+
+class Drum(_Model):
+    speed_kmh: float = Field(ge=0)
+    radius_m: float = Field(default=0.5305, gt=0)
+    curvature: bool = False
+    """Let the road fall away with the drum's curvature under the tire (area tire)."""
+
+
+class Cam(_Model):
+    """A bump bolted on the drum: `cosine` per SPEC §5 (h/2·(1 − cos(2π(s − s0)/L)))."""
+
+    shape: Literal["cosine"] = "cosine"
+    height_m: float
+    length_m: float = Field(gt=0)
+    s0_m: float = Field(ge=0)
+
+
+class Sensor(_Model):
+    rate_hz: float = Field(default=500.0, gt=0)
+    noise_m: float = Field(default=0.0, ge=0)
+
+
+# --- effects (the discovery's terms, all off unless listed) ----------------------
+
+class CoulombFriction(_Model):
+    """Seal/bushing friction F_c·tanh(v/v_eps) against the travel velocity."""
+
+    F_c_N: float = Field(ge=0)
+    v_eps_m_per_s: float = Field(default=0.005, gt=0)
+
+
+class GasSpring(_Model):
+    """Air/gas progression p0A·((L/(L − u))^γ − 1) on top of the spring."""
+
+    p0A_N: float = Field(ge=0)
+    L_m: float = Field(gt=0)
+    gamma: float = Field(default=1.4, gt=0)
+
+
+class BumpStop(_Model):
+    """Extra stiffness k·(u − x0) + k3·(u − x0)³ beyond compression travel x0."""
+
+    k_N_per_m: float = Field(ge=0)
+    x0_m: float
+    k3_N_per_m3: float = Field(default=0.0, ge=0)
+
+
+class DamperCompliance(_Model):
+    """Series stiffness k_s: the damper force follows c·v through a first-order lag c/k_s."""
+
+    k_s_N_per_m: float = Field(gt=0)
+
+
+class TemperatureFade(_Model):
+    """Damping scaled by 1 − α·(T − T0); T from dissipated energy, C and cooling G."""
+
+    alpha_per_K: float = Field(ge=0)
+    C_J_per_K: float = Field(gt=0)
+    G_W_per_K: float = Field(ge=0)
+    T0_C: float = 20.0
+
+
+class TireDamping(_Model):
+    c_Ns_per_m: float = Field(ge=0)
+
+
+class WheelLift(_Model):
+    pass
+
+
+class FrameCoupling(_Model):
+    """Road shift in the tire frame: −gain·x1 (quarter car) or gain × eq. 1.25 (rigs)."""
+
+    gain: float = 1.0
+
+
+class TireEnveloping(_Model):
+    """Use the area (or volume) tire; stiffness optional (derived from k2 if absent)."""
+
+    model: Literal["area", "volume"] = "area"
+    k_area_N_per_m2: float | None = Field(default=None, gt=0)
+
+
+class SpeedError(_Model):
+    factor: float = Field(gt=0)
+
+
+class SensorLag(_Model):
+    tau_s: float = Field(ge=0)
+
+
+class Effects(_Model):
+    coulomb_friction: CoulombFriction | None = None
+    gas_spring: GasSpring | None = None
+    bump_stop: BumpStop | None = None
+    damper_compliance: DamperCompliance | None = None
+    temperature_fade: TemperatureFade | None = None
+    tire_damping: TireDamping | None = None
+    wheel_lift: WheelLift | None = None
+    frame_coupling: FrameCoupling | None = None
+    tire_enveloping: TireEnveloping | None = None
+    speed_error: SpeedError | None = None
+    sensor_lag: SensorLag | None = None
+
+    def merged(self, other: "Effects | None") -> "Effects":
+        """These effects with `other`'s set entries taking precedence."""
+        if other is None:
+            return self
+        data = self.model_dump()
+        data.update({k: v for k, v in other.model_dump().items() if v is not None})
+        return Effects.model_validate(data)
+
+
+EFFECT_IDS = tuple(Effects.model_fields)
+
+
+# --- the run ------------------------------------------------------------------------
+
+class RunConfig(_Model):
+    rig: Rig
+    drum: Drum
+    cams: list[Cam] = Field(default_factory=list)
+    sensor: Sensor = Field(default_factory=Sensor)
+    effects: Effects = Field(default_factory=Effects)
+    free: list[str] = Field(default_factory=list)
+    """Parameter paths the run file marks as free for fitting, e.g. "rig.tire.k_N_per_m"."""
+
+    @model_validator(mode="after")
+    def _check_free(self) -> "RunConfig":
+        for path in self.free:
+            try:
+                value = self.get_value(path)
+            except (KeyError, AttributeError, IndexError, ValueError):
+                raise _LocatedError(("free",), f"{path!r} names no parameter of this run") from None
+            if not isinstance(value, (int, float)) or isinstance(value, bool):
+                raise _LocatedError(("free",), f"{path!r} is not a number")
+        circumference = 2 * 3.141592653589793 * self.drum.radius_m
+        for i, cam in enumerate(self.cams):
+            if cam.s0_m + cam.length_m > circumference:
+                raise _LocatedError(("cams", i), f"ends at {cam.s0_m + cam.length_m:.3f} m, beyond the "
+                                    f"drum circumference {circumference:.3f} m")
+        return self
+
+    def get_value(self, path: str) -> Any:
+        """The value at a dotted path, e.g. "rig.tire.k_N_per_m" or "cams.0.height_m"."""
+        node: Any = self
+        for part in path.split("."):
+            node = node[int(part)] if isinstance(node, (list, tuple)) else getattr(node, part)
+            if node is None:
+                raise KeyError(path)
+        return node
+
+    def with_values(self, values: dict[str, float]) -> "RunConfig":
+        """A copy with the dotted-path parameters replaced, validated again.
+
+        Effects named here but absent are created, so "effects.bump_stop.k_N_per_m"
+        works together with "effects.bump_stop.x0_m" on a run without a bump stop.
+        """
+        data = self.model_dump()
+        for path, value in values.items():
+            parts = path.split(".")
+            node = data
+            for part in parts[:-1]:
+                key: Any = int(part) if isinstance(node, list) else part
+                if isinstance(node, dict) and node.get(key) is None:
+                    node[key] = {}
+                node = node[key]
+            node[int(parts[-1]) if isinstance(node, list) else parts[-1]] = value
+        return RunConfig.model_validate(data)
+
+
+# --- loading with line numbers ------------------------------------------------------
+
+class _LineLoader(yaml.SafeLoader):
+    """SafeLoader that remembers the line of every mapping key and sequence item."""
+
+
+def _construct_mapping(loader: _LineLoader, node: yaml.MappingNode) -> dict:
+    mapping = {}
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        mapping[key] = loader.construct_object(value_node, deep=True)
+        loader.lines[(id(mapping), key)] = key_node.start_mark.line + 1
+    loader.lines[(id(mapping), None)] = node.start_mark.line + 1
+    loader.keep.append(mapping)
+    return mapping
+
+
+_LineLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def _line_of(data: Any, loc: tuple, lines: dict) -> int | None:
+    line = lines.get((id(data), None))
+    node = data
+    for part in loc:
+        if isinstance(node, dict) and part in node:
+            line = lines.get((id(node), part), line)
+            node = node[part]
+        elif isinstance(node, list) and isinstance(part, int) and part < len(node):
+            node = node[part]
+            line = lines.get((id(node), None), line)
+        else:
+            break
+    return line
+
+
+def parse_run(text: str, file: str = "<string>") -> RunConfig:
+    """Validate run-file YAML text; errors name `file`, line and field."""
+    loader = _LineLoader(text)
+    loader.lines, loader.keep = {}, []
+    try:
+        data = loader.get_single_data()
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise RunFileError(file, mark.line + 1 if mark else None, "<yaml>", str(exc)) from None
+    finally:
+        loader.dispose()
+    if not isinstance(data, dict):
+        raise RunFileError(file, 1, "<root>", "expected a mapping with rig, drum, cams, sensor")
+    try:
+        return RunConfig.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        located = err.get("ctx", {}).get("error")
+        if isinstance(located, _LocatedError):
+            err = {"loc": located.loc, "msg": str(located), "type": "value_error"}
+        # Drop the tagged-union and left-to-right-union selectors from the location.
+        loc = tuple(p for p in err["loc"] if p not in ("quarter_car", "front_fork", "swingarm",
+                                                       "LinearSpring", "TableSpring",
+                                                       "LinearDamper", "TableDamper"))
+        if err["type"] in ("union_tag_invalid", "union_tag_not_found"):
+            loc += ("type",)
+        field = ".".join(str(p) for p in loc) or "<root>"
+        msg = err["msg"]
+        if "input" in err and err["type"] != "missing" and not isinstance(err["input"], (dict, list)):
+            msg += f" (got {err['input']!r})"
+        raise RunFileError(file, _line_of(data, loc, loader.lines), field, msg) from None
+
+
+def load_run(path: str | Path) -> RunConfig:
+    """Read and validate a YAML run file (SPEC §6)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise RunFileError(str(path), None, "<file>", f"cannot read: {exc.strerror}") from None
+    return parse_run(text, str(path))

@@ -1,0 +1,127 @@
+"use strict";
+// The replay page: the cursor lives here; the server answers read-only questions about the trace.
+const R = { step: 0, steps: 0, bps: [], view: null };
+
+const $ = (id) => document.getElementById(id);
+function el(tag, cls, text) { const e = document.createElement(tag); if (cls) e.className = cls; if (text !== undefined) e.textContent = text; return e; }
+
+function val(v) {
+  if (v === true || v === false) return el("span", "bool " + v, v ? "TRUE" : "FALSE");
+  if (v === null || v === undefined) return el("span", "num", "–");
+  return el("span", "num", typeof v === "number" && !Number.isInteger(v) ? v.toFixed(3) : JSON.stringify(v));
+}
+function marks(row) {
+  const box = el("span");
+  if (row.forced) box.append(el("span", "mark forced", "F"));
+  if (row.modified) box.append(el("span", "mark modified", "M"));
+  if (row.changed) box.append(el("span", "mark changed", "ändrad"));
+  return box;
+}
+async function get(path) {
+  const r = await fetch(path);
+  const body = await r.json().catch(() => ({ error: "unexpected reply" }));
+  return { ok: r.ok, body };
+}
+
+async function go(step) {
+  R.step = Math.max(0, Math.min(R.steps - 1, step));
+  const { body: v } = await get(`/api/view?step=${R.step}`);
+  R.view = v;
+  $("where").textContent = `${v.kind === "scan" ? "scan " + v.scan : v.kind} · steg ${v.step + 1}/${v.steps} · t = ${(v.t_rel_ns / 1e9).toFixed(3)} s`;
+  $("net-title").textContent = `Nätverk ${v.network}: ${v.title}`;
+  const info = [];
+  if (v.hmi_writes.length) info.push("HMI-skrivningar: " + v.hmi_writes.map(([t, x]) => `${t} := ${JSON.stringify(x)}`).join(", "));
+  if (v.modifies.length) info.push("Modify: " + v.modifies.map(([t, x]) => `${t} := ${JSON.stringify(x)}`).join(", "));
+  if (Object.keys(v.forces).length) info.push("Forcerat: " + Object.entries(v.forces).map(([t, x]) => `${t} = ${JSON.stringify(x)}`).join(", "));
+  $("record-info").textContent = info.join(" · ");
+  const nl = $("network-list"); nl.replaceChildren();
+  for (const n of v.networks) {
+    const li = el("li", (n.n === v.network ? "current " : "") + (R.bps.includes("network " + n.n) ? "bp" : ""), `${n.n} ${n.title}`);
+    li.dataset.network = n.n;
+    li.addEventListener("click", () => go(n.step));
+    nl.append(li);
+  }
+  const reads = $("reads").querySelector("tbody"); reads.replaceChildren();
+  for (const r of v.reads) {
+    const tr = el("tr", r.changed ? "changed" : ""); tr.dataset.tag = r.tag;
+    const td = el("td"); td.append(val(r.value));
+    const m = el("td"); m.append(marks(r));
+    tr.append(el("td", "", r.tag), td, m); reads.append(tr);
+  }
+  const writes = $("writes").querySelector("tbody"); writes.replaceChildren();
+  for (const w of v.writes) {
+    const tr = el("tr", w.changed ? "changed" : ""); tr.dataset.tag = w.tag;
+    const a = el("td"); a.append(val(w.old)); const b = el("td"); b.append(val(w.new));
+    const m = el("td"); m.append(marks(w));
+    const name = el("td", "", w.tag); name.title = "Varför?"; name.style.cursor = "pointer";
+    name.addEventListener("click", () => { $("why-tag").value = w.tag; why(); });
+    tr.append(name, a, b, m); writes.append(tr);
+  }
+  $("externals").textContent = v.externals.length ? "Externa resultat: " + v.externals.map(([k, x]) => `${k} → ${JSON.stringify(x)}`).join("; ") : "";
+  const watch = $("watch").querySelector("tbody"); watch.replaceChildren();
+  for (const [t, x] of Object.entries(v.values)) { const tr = el("tr"); const td = el("td"); td.append(val(x)); tr.append(el("td", "", t), td); watch.append(tr); }
+}
+
+function renderWhy(node) {
+  const box = el("div", "node");
+  const where = node.network !== null ? `N${node.network} ${node.title}` : node.source;
+  const head = el("div", "head");
+  head.append(el("strong", "", node.tag + " "), val(node.old), document.createTextNode(" → "), val(node.new),
+              document.createTextNode(` · scan ${node.scan ?? node.kind} · ${where}`));
+  head.title = "gå till steget";
+  head.addEventListener("click", () => { if (node.step !== null) go(node.step); });
+  box.append(head);
+  if (node.inputs.length) box.append(el("div", "note", "ingångar som ändrades: " + node.inputs.map((i) => `${i.tag} ${JSON.stringify(i.before)} → ${JSON.stringify(i.value)}`).join(", ")));
+  if (node.externals.length) box.append(el("div", "note", "externa resultat: " + node.externals.map((x) => x.key).join(", ")));
+  if (node.note) box.append(el("div", "note", node.note));
+  if (node.causes.length) { const ul = el("ul"); for (const c of node.causes) { const li = el("li"); li.append(renderWhy(c)); ul.append(li); } box.append(ul); }
+  return box;
+}
+
+async function why() {
+  const tag = $("why-tag").value.trim();
+  if (!tag) return;
+  const { ok, body } = await get(`/api/why?tag=${encodeURIComponent(tag)}&step=${R.step}`);
+  $("why").replaceChildren(ok ? renderWhy(body) : el("p", "error", body.error));
+}
+
+function renderBps() {
+  const ul = $("bp-list"); ul.replaceChildren();
+  R.bps.forEach((b, i) => {
+    const li = el("li", "", "● " + b + "  ✕"); li.title = "ta bort";
+    li.addEventListener("click", () => { R.bps.splice(i, 1); renderBps(); go(R.step); });
+    ul.append(li);
+  });
+}
+
+async function main() {
+  const { body: info } = await get("/api/info");
+  R.steps = info.steps;
+  $("trace-name").textContent = info.name;
+  $("tag-names").replaceChildren(...info.tags.map((t) => { const o = el("option"); o.value = t; return o; }));
+  $("next").addEventListener("click", () => go(R.step + 1));
+  $("prev").addEventListener("click", () => go(R.step - 1));
+  $("next-scan").addEventListener("click", async () => go((await get(`/api/scan?step=${R.step}&dir=1`)).body.step));
+  $("prev-scan").addEventListener("click", async () => go((await get(`/api/scan?step=${R.step}&dir=-1`)).body.step));
+  $("run").addEventListener("click", async () => {
+    const q = R.bps.map((b) => "&bp=" + encodeURIComponent(b)).join("");
+    const { body } = await get(`/api/run?step=${R.step}${q}`);
+    $("bp-hit").textContent = body.hit ? "Stannade vid: " + body.hit : "Ingen brytpunkt träffades: slutet av spåret";
+    go(body.step);
+  });
+  $("bp-form").addEventListener("submit", async (e) => {
+    e.preventDefault();
+    const text = $("bp-input").value.trim();
+    const { ok, body } = await get(`/api/breakpoint?bp=${encodeURIComponent(text)}`);
+    $("bp-error").textContent = ok ? "" : body.error;
+    if (ok) { R.bps.push(body.text); $("bp-input").value = ""; renderBps(); go(R.step); }
+  });
+  $("why-form").addEventListener("submit", (e) => { e.preventDefault(); why(); });
+  document.addEventListener("keydown", (e) => {
+    if (e.target.tagName === "INPUT") return;
+    if (e.key === "ArrowRight") go(R.step + 1);
+    if (e.key === "ArrowLeft") go(R.step - 1);
+  });
+  go(0);
+}
+main();

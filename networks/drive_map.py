@@ -1,0 +1,85 @@
+"""What the program needs to know of the drive: the profile turned into constants.
+
+In the LAD program these are the constants wired to DATA_ADDR and DATA_LEN and the
+values written for "bus mode", "run" and "stop". Here they come from the drive
+profile (drive_sim/profiles/*.yaml), so correcting the register map in YAML
+corrects the program too.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from drive_sim.profile import PRESET_ROLES, Field_, Profile, Role
+
+# Write kinds (tag Write_Kind): what a loaded write is, so networks 4-5 can acknowledge it.
+INIT, MANUAL, SPEED, RUN, STOP, FAULT_RESET = 1, 2, 3, 4, 5, 6
+PRESET_BASE = 10
+"""Write kind of preset k is PRESET_BASE + k."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """One drive parameter as Modbus_Master reaches it."""
+
+    field: Field_
+    data_addr: int
+    """S7 DATA_ADDR (40001 + PDU address)."""
+
+    @property
+    def words(self) -> int:
+        return self.field.words
+
+
+# The nine values the receive cycle (networks 6-14) keeps fresh, in order:
+# (tag, roles to try in turn).
+READ_CYCLE: tuple[tuple[str, tuple[Role, ...]], ...] = (
+    ("Drive_Mode", (Role.mode,)),
+    ("Drive_Command", (Role.command,)),
+    ("Drive_Output_Hz", (Role.output_hz,)),
+    ("Drive_Setpoint_Hz", (Role.control_hz, Role.setpoint_hz)),
+    ("Drive_Current_A", (Role.current_a,)),
+    ("Drive_Power_W", (Role.power_w,)),
+    ("Drive_Power_Factor", (Role.power_factor,)),
+    ("Drive_Rotor_Rpm", (Role.rotor_rpm, Role.motor_rpm)),
+    ("Drive_Operating_h", (Role.operating_h, Role.running_h)),
+)
+
+
+@dataclass(frozen=True)
+class DriveMap:
+    profile: Profile
+    slave_id: int
+    mode: Param
+    command: Param
+    setpoint_hz: Param
+    preset_select: Param | None
+    presets: tuple[Param | None, ...]
+    fault_reset: Param | None
+    reads: tuple[tuple[str, Param], ...]
+    mode_bus: int
+    mode_local: int
+    run_value: int
+    stop_value: int
+
+    @classmethod
+    def from_profile(cls, profile: Profile, slave_id: int = 1) -> "DriveMap":
+        def param(role: Role) -> Param | None:
+            f = profile.field(role)
+            return None if f is None else Param(f, profile.s7_data_addr(f))
+
+        reads = []
+        for tag, roles in READ_CYCLE:
+            p = next((param(r) for r in roles if profile.field(r) is not None), None)
+            if p is None:
+                raise ValueError(f"profile {profile.name}: no field with role "
+                                 f"{' or '.join(r.value for r in roles)} for {tag}")
+            reads.append((tag, p))
+        cmd = profile.command
+        run, stop = (cmd.run_input, cmd.stop) if cmd.style == "value" else (cmd.run_mask, 0)
+        return cls(
+            profile=profile, slave_id=slave_id, mode=param(Role.mode), command=param(Role.command),
+            setpoint_hz=param(Role.setpoint_hz), preset_select=param(Role.preset_select),
+            presets=tuple(param(r) for r in PRESET_ROLES), fault_reset=param(Role.fault_reset),
+            reads=tuple(reads), mode_bus=profile.modes.bus, mode_local=profile.modes.local,
+            run_value=run, stop_value=stop,
+        )

@@ -1,0 +1,423 @@
+"""`camdrum run`: the soft-PLC running the Cam Drum program against a drive and a plant.
+
+Three ways to run:
+- embedded (default): the emulated drive and the plant in-process, Modbus RTU
+  frames over the in-process link, all in virtual time (deterministic, many
+  times faster than real time);
+- ``--realtime``: the same, but the frames go over a linked pty pair to the drive
+  emulator's RTU server in a thread, in real time;
+- ``--port DEV --profile NAME``: a real drive on a serial port, in real time.
+
+A test program runs with scripted HMI actions (by default: initialise, select
+program control, start), progress goes to stderr and a summary to stdout
+(``--json FILE`` for a machine-readable copy). The trace is written as JSONL.
+
+For an HMI: `build_session(...)` gives a `Session` whose `.cpu` has `read()` and
+`queue_write()`, with `.step()`, `.run_for(s)` and `.run_forever(stop_event)`.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from drive_sim.coupling import DrivePlant
+from drive_sim.drive import Drive
+from drive_sim.faults import FaultConfig, Faults
+from drive_sim.plant_api import KMH_PER_DRUM_HZ
+from drive_sim.profile import load_profile
+from drive_sim.yamlconfig import ConfigError as DriveConfigError
+from drive_sim.slave import RtuSlave
+from drive_sim.standin import StandinPlant
+from plc.clock import RealClock, VirtualClock
+from plc.config import CPUConfig
+from plc.cpu import CPU
+from plc.errors import PLCError
+from plc.modbus import Port
+from plc.modbus_link import InProcessLink, LineSettings, SerialLink
+from plc.tags import TagTable
+
+from networks.actions import Action, ActionError, ActionRunner, load_actions, parse_at
+from networks.drive_map import DriveMap
+from networks.n17_stop_request import REASONS
+from networks.plant_io import PlantIO
+from networks.program import build_program, tags_path
+from networks.test_program import ProgramFileError, TestProgram, load_program
+
+DEFAULT_ACTIONS = ("t=0.1s:press Init_Button", "t=0.4s:press Program_Button", "t=0.7s:press Start_Button")
+PLANTS = ("standin", "suspension")
+
+
+def make_plant(name: str):
+    """The plant behind the drive: the stand-in, or the suspension-on-drum model."""
+    if name == "standin":
+        return StandinPlant()
+    if name == "suspension":
+        try:
+            from drive_sim.plant.drum_plant import DrumPlant
+        except ImportError as exc:
+            raise ValueError(f"--plant suspension: the suspension plant is not available ({exc})") from None
+        return DrumPlant()
+    raise ValueError(f"--plant {name!r}: expected one of {', '.join(PLANTS)}")
+
+
+class _Locked:
+    """The slave behind a lock: in real time the RTU server thread and the CPU's I/O share the drive."""
+
+    def __init__(self, slave: RtuSlave, lock: threading.Lock) -> None:
+        self._slave, self._lock = slave, lock
+
+    @property
+    def profile(self):
+        return self._slave.profile
+
+    def handle_frame(self, frame: bytes, now_ns: int):
+        with self._lock:
+            return self._slave.handle_frame(frame, now_ns)
+
+
+@dataclass
+class StepRecord:
+    step: int
+    cycle: int
+    speed_kmh_wanted: float
+    """The program's speed for the step (one of the seven presets)."""
+    speed_kmh_programmed: float
+    """What the PLC computes from the preset frequency stored in the drive (network 23)."""
+    start_count: int
+    start_s: float
+    rotations: int = 0
+    speed_kmh_reached: float = 0.0
+    end_s: float = 0.0
+
+
+@dataclass
+class Observer:
+    """Watches the PLC after each scan: steps, stops, completion."""
+
+    steps: list[StepRecord] = field(default_factory=list)
+    stops: list[dict] = field(default_factory=list)
+    _step_key: tuple = (0, 0)
+    _stop_count: int = 0
+
+    def after_scan(self, session: "Session") -> None:
+        cpu = session.cpu
+        key = (cpu.read("Step_Number"), cpu.read("Cycle_Number"))
+        active = cpu.read("Program_Active")
+        count = cpu.read("HSC1_Count")
+        now_s = session.elapsed_s
+        if key != self._step_key and key[0] > 0 and active:
+            self._close(session, count, now_s)
+            wanted = session.program.steps[key[0] - 1].speed_kmh
+            self.steps.append(StepRecord(key[0], key[1], wanted, round(cpu.read("Speed_Wanted_kmh"), 4),
+                                         count, now_s))
+            self._step_key = key
+            session.progress(f"step {key[0]} (pass {key[1]}): {wanted:g} km/h "
+                             f"(preset {cpu.read('Active_Preset')}: {self.steps[-1].speed_kmh_programmed:.3f} km/h)")
+        elif self.steps:
+            self._update(session, count, now_s)
+        n = cpu.read("Stop_Count")
+        if n != self._stop_count:
+            self._stop_count = n
+            reason = REASONS.get(cpu.read("Stop_Reason"), "unknown")
+            self.stops.append({"reason": reason, "t_s": round(now_s, 3),
+                               "rotations": cpu.read("Rotations_Since_Reset")})
+            session.progress(f"stop: {reason} at {now_s:.1f} s")
+
+    def _update(self, session: "Session", count: int, now_s: float) -> None:
+        last = self.steps[-1]
+        if not last.end_s or session.cpu.read("Program_Active"):
+            last.rotations = count - last.start_count
+            last.speed_kmh_reached = round(session.io.state.drum_hz * KMH_PER_DRUM_HZ, 4)
+            last.end_s = now_s
+
+    def _close(self, session: "Session", count: int, now_s: float) -> None:
+        if self.steps:
+            self._update(session, count, now_s)
+
+
+@dataclass
+class Session:
+    """A running soft-PLC with its drive and plant (or a real drive)."""
+
+    cpu: CPU
+    program: TestProgram
+    port: Port
+    io: Any
+    drive: Drive | None = None
+    slave: RtuSlave | None = None
+    plant: Any = None
+    drive_plant: DrivePlant | None = None
+    runner: ActionRunner | None = None
+    observer: Observer = field(default_factory=Observer)
+    verbose: bool = True
+    realtime: bool = False
+    t0_ns: int = 0
+    """Clock reading at build time: PLC times in the summary are counted from it."""
+    _closers: list = field(default_factory=list)
+    _last_progress: float = 0.0
+
+    @property
+    def elapsed_s(self) -> float:
+        return (self.cpu.now_ns - self.t0_ns) / 1e9
+
+    @property
+    def master(self):
+        return self.cpu.program.networks[1].master
+
+    def progress(self, text: str) -> None:
+        if self.verbose:
+            print(f"[{self.elapsed_s:9.2f} s] {text}", file=sys.stderr, flush=True)
+
+    def start(self) -> None:
+        """STARTUP, once: the CPU goes to RUN."""
+        if self.cpu.mode == "STOP" and self.cpu.scan_count == 0 and self.cpu.stop_reason is None:
+            self.cpu.startup()
+
+    def step(self) -> None:
+        """One PLC scan (with the scripted actions due before it)."""
+        self.start()
+        if self.runner is not None:
+            self.runner.before_scan(self.cpu.now_ns, self.io.hsc.count)
+        self.cpu.scan()
+        self.observer.after_scan(self)
+
+    def run_for(self, seconds: float) -> None:
+        self.start()
+        end = self.cpu.now_ns + round(seconds * 1e9)
+        while self.cpu.now_ns < end and self.cpu.mode == "RUN":
+            self.step()
+
+    def run_forever(self, stop_event: threading.Event) -> None:
+        """Scan until `stop_event` is set (real time: the clock paces the cycles)."""
+        self.start()
+        while not stop_event.is_set() and self.cpu.mode == "RUN":
+            self.step()
+
+    @property
+    def completed(self) -> bool:
+        return bool(self.cpu.read("Program_Completed"))
+
+    def run_program(self, timeout_s: float) -> bool:
+        """Run until the program completes and the drum has stopped, or `timeout_s` of PLC time."""
+        self.start()
+        end = self.cpu.now_ns + round(timeout_s * 1e9)
+        report_every = 10.0
+        while self.cpu.now_ns < end and self.cpu.mode == "RUN":
+            self.step()
+            if self.completed and abs(self.io.state.drum_hz) < 1e-6 and not self.cpu.read("Program_Active"):
+                break
+            now_s = self.elapsed_s
+            if now_s - self._last_progress >= report_every:
+                self._last_progress = now_s
+                self.progress(f"rotations {self.cpu.read('Rotations_Since_Reset')}/{self.cpu.read('Count_Limit')}, "
+                              f"{self.cpu.read('Speed_Actual_kmh'):.2f} km/h, "
+                              f"{self.cpu.read('Time_Remaining_s'):.0f} s to go")
+        return self.completed
+
+    def summary(self) -> dict:
+        cpu = self.cpu
+        link_stats = self.port.link.stats.as_dict()
+        return {
+            "program": self.program.name,
+            "completed": self.completed,
+            "rotations": int(cpu.read("Rotations_Since_Reset")),
+            "count_limit": int(cpu.read("Count_Limit")),
+            "plc_time_s": round(self.elapsed_s, 3),
+            "scans": cpu.scan_count,
+            "steps": [
+                {"step": s.step, "cycle": s.cycle, "speed_kmh_wanted": s.speed_kmh_wanted,
+                 "speed_kmh_programmed": s.speed_kmh_programmed, "speed_kmh_reached": s.speed_kmh_reached, "rotations": s.rotations,
+                 "error_kmh": round(s.speed_kmh_reached - s.speed_kmh_wanted, 4)}
+                for s in self.observer.steps
+            ],
+            "stops": self.observer.stops,
+            "modbus": {
+                **link_stats,
+                "requests": self.master.requests,
+                "master_by_status": {f"16#{k:04X}": v for k, v in sorted(self.master.by_status.items())},
+            },
+        }
+
+    def close(self) -> None:
+        for close in reversed(self._closers):
+            close()
+        self._closers.clear()
+
+
+def build_session(program: str | TestProgram = "demo", *, profile: str = "nfo-sinus", plant: str = "standin",
+                  cycle_ms: float = 10.0, realtime: bool = False, port: str | None = None,
+                  trace: str | Path | None = None, actions: list[Action] | None = None,
+                  faults: FaultConfig | None = None, plant_step_ms: float | None = None,
+                  watchdog_ms: int = 1000, verbose: bool = False, tags: TagTable | None = None) -> Session:
+    """Build the PLC, its program and what it drives; nothing runs until `step()`.
+
+    `port` (a real drive on a serial device) implies real time and no emulated drive.
+    """
+    test_program = program if isinstance(program, TestProgram) else load_program(program)
+    prof = load_profile(profile)
+    tags = tags or TagTable.load(tags_path())
+    cycle_ns = round(cycle_ms * 1e6)
+    realtime = realtime or port is not None
+    closers: list = []
+    drive = slave = plant_obj = drive_plant = None
+    t0 = time.monotonic_ns() if realtime else 0
+    if port is None:
+        drive = Drive(prof, watchdog_ms=watchdog_ms, t0_ns=t0)
+        slave = RtuSlave(drive, 1, Faults(faults))
+        plant_obj = make_plant(plant)
+        if plant_step_ms is None:
+            # The stand-in is exact over any step with a linear ramp: one step per cycle.
+            # The suspension model needs its dynamics resolved: 1 ms.
+            plant_step_ms = cycle_ms if plant == "standin" else 1.0
+        step_ns = round(plant_step_ms * 1e6)
+        drive_plant = DrivePlant(drive, plant_obj, step_ns=step_ns)
+    lock = threading.Lock()
+    if not realtime:
+        link = InProcessLink(slave.handle_frame, LineSettings())
+    elif port is not None:
+        link = SerialLink(port, LineSettings())
+        closers.append(link.close)
+    else:
+        from drive_sim.pty import open_pty_pair
+        from drive_sim.server import RtuServer
+
+        pair = open_pty_pair()
+        stop = threading.Event()
+        server = RtuServer(pair.fd, _Locked(slave, lock))
+        thread = threading.Thread(target=server.serve, args=(stop,), name="drive-rtu", daemon=True)
+        thread.start()
+        link = SerialLink(pair.path, LineSettings())
+        closers += [pair.close, lambda: thread.join(timeout=2), stop.set, link.close]
+    mb_port = Port(link)
+    dmap = DriveMap.from_profile(prof)
+    prog = build_program(dmap, mb_port, test_program)
+    if drive_plant is not None:
+        io = PlantIO(drive_plant, lock=lock if realtime else None)
+    else:
+        io = _NoPlantIO()
+    if realtime:
+        clock, config = RealClock(), CPUConfig(min_cycle_ms=max(1, round(cycle_ms)))
+    else:
+        clock, config = VirtualClock(cycle_ns), CPUConfig()
+    cpu = CPU(prog, tags, io, clock, config, trace=trace)
+    acts = list(actions) if actions is not None else [parse_at(a) for a in DEFAULT_ACTIONS]
+    runner = ActionRunner(cpu, acts)
+    session = Session(cpu=cpu, program=test_program, port=mb_port, io=io, drive=drive, slave=slave,
+                      plant=plant_obj, drive_plant=drive_plant, runner=runner, verbose=verbose,
+                      realtime=realtime, t0_ns=t0, _closers=closers)
+    return session
+
+
+class _NoPlantIO:
+    """A real drive with no simulated plant: the process image stays as the terminals leave it."""
+
+    class _State:
+        drum_hz = 0.0
+
+    def __init__(self) -> None:
+        from plc.instructions.hsc import HSC
+
+        self.hsc = HSC("HSC1")
+        self.state = self._State()
+
+    def write_outputs(self, q: bytes, now_ns: int) -> None:
+        pass
+
+    def read_inputs(self, i: bytearray, now_ns: int) -> None:
+        self.hsc.publish(i)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="camdrum run", description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter,
+                                epilog="Actions: --at 't=5s:press Start' | 't=250ms:set Count_Limit=500' | "
+                                       "'n=120:press Stop' (n = HSC1 revolutions). "
+                                       "Given actions replace the default initialise / program / start.")
+    p.add_argument("program", nargs="?", default="demo",
+                   help="test program: a YAML file or a shipped name (demo, front_fork, cyclic_multispeed)")
+    p.add_argument("--profile", default="nfo-sinus", help="drive register profile (name or YAML path)")
+    p.add_argument("--plant", default="standin", choices=PLANTS, help="what turns behind the emulated drive")
+    p.add_argument("--realtime", action="store_true", help="real time over a linked pty pair")
+    p.add_argument("--port", help="a real drive on this serial device (real time only)")
+    p.add_argument("--cycle-ms", type=float, default=10.0, help="PLC cycle time [ms] (virtual, or the minimum in real time)")
+    p.add_argument("--plant-step-ms", type=float, default=None,
+                   help="drive/plant coupling step [ms] (default: one cycle for the stand-in, 1 ms for the suspension)")
+    p.add_argument("--timeout", type=float, default=None, help="give up after this much PLC time [s]")
+    p.add_argument("--json", metavar="FILE", help="write the summary as JSON")
+    p.add_argument("--trace", metavar="FILE", help="trace file (JSONL); default camdrum-out/trace.jsonl")
+    p.add_argument("--no-trace", action="store_true", help="do not write a trace")
+    p.add_argument("--actions", metavar="FILE", help="scripted HMI actions (YAML)")
+    p.add_argument("--at", action="append", default=[], metavar="WHEN:WHAT", help="one scripted action")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
+    return p
+
+
+def estimate_duration_s(program: TestProgram, accel_s_per_50hz: float) -> float:
+    """PLC time the program needs at its speeds, plus ramps and margin [s]."""
+    from networks.test_program import supply_hz_for
+
+    run = sum(s.rotations / (supply_hz_for(s.speed_kmh) / 16.1) for s in program.steps) * program.cycles
+    limit_scale = program.count_limit / max(program.total_rotations, 1)
+    return run * max(limit_scale, 1.0) + 2 * accel_s_per_50hz * (program.cycles * len(program.steps) + 2) + 10
+
+
+def format_summary(summary: dict) -> str:
+    lines = [f"program: {summary['program']}",
+             f"completed: {'yes' if summary['completed'] else 'no'}; rotations {summary['rotations']} "
+             f"of {summary['count_limit']}; {summary['plc_time_s']:.1f} s PLC time, {summary['scans']} scans",
+             "", f"{'step':>4} {'pass':>4} {'wanted km/h':>12} {'reached km/h':>13} {'error':>8} {'rotations':>10}"]
+    for s in summary["steps"]:
+        lines.append(f"{s['step']:>4} {s['cycle']:>4} {s['speed_kmh_wanted']:>12.3f} {s['speed_kmh_reached']:>13.3f} "
+                     f"{s['error_kmh']:>+8.3f} {s['rotations']:>10}")
+    lines.append("")
+    lines.append("stops: " + (", ".join(f"{x['reason']} at {x['t_s']:.1f} s ({x['rotations']} rot)"
+                                        for x in summary["stops"]) or "none"))
+    m = summary["modbus"]
+    lines.append(f"modbus: {m['transactions']} transactions, {m['retries']} retries, "
+                 f"wire time {m['wire_time_s']:.1f} s; status {m['by_status']}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str]) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        program = load_program(args.program)
+        tags = TagTable.load(tags_path())
+        known = set(tags.tags)
+        actions = [parse_at(a, known) for a in args.at]
+        if args.actions:
+            actions += load_actions(args.actions, known)
+        trace = None
+        if not args.no_trace:
+            trace = Path(args.trace or "camdrum-out/trace.jsonl")
+            trace.parent.mkdir(parents=True, exist_ok=True)
+        session = build_session(program, profile=args.profile, plant=args.plant, cycle_ms=args.cycle_ms,
+                                plant_step_ms=args.plant_step_ms, realtime=args.realtime, port=args.port, trace=trace,
+                                actions=actions or None, verbose=not args.quiet, tags=tags)
+    except (ProgramFileError, DriveConfigError, ActionError, PLCError, ValueError) as exc:
+        print(f"camdrum run: {exc}", file=sys.stderr)
+        return 2
+    timeout = args.timeout or estimate_duration_s(program, session.drive.accel_s if session.drive else 5.0)
+    mode = "real drive" if args.port else ("real time over a pty pair" if session.realtime else "virtual time")
+    session.progress(f"{program.name}: {program.count_limit} rotations, {mode}")
+    wall0 = time.perf_counter()
+    try:
+        session.run_program(timeout)
+    except KeyboardInterrupt:
+        session.progress("interrupted")
+    finally:
+        session.close()
+    summary = session.summary()
+    summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
+    if trace is not None:
+        summary["trace"] = str(trace)
+    print(format_summary(summary))
+    if args.json:
+        Path(args.json).write_text(json.dumps(summary, indent=2))
+    return 0 if summary["completed"] else 1

@@ -1,0 +1,107 @@
+"""The Cam Drum program: networks 1-29 in order, and the start-up block that loads a test program.
+
+`build_program(drive, port, test_program)` builds the `Program` the CPU runs.
+The drive's register map (`DriveMap`, from the profile) supplies the constants
+the networks send; the port carries the Modbus traffic (a `plc.modbus.Port` on
+any link, or on none for a replay).
+"""
+from __future__ import annotations
+
+from importlib import resources
+
+from plc.modbus import Port
+from plc.program import Network, Program
+
+from networks.drive_map import DriveMap
+from networks.n01_comm_load import CommLoad
+from networks.n02_modbus_master import ModbusMaster
+from networks.n03_05_send_logic import SendWrite, WriteDone, WriteFailed
+from networks.n06_14_receive_cycle import receive_cycle
+from networks.n15_comm_supervision import CommSupervision
+from networks.n16_write_commands import WriteCommands
+from networks.n17_stop_request import StopRequest
+from networks.n18_rotation_count import RotationCount
+from networks.n19_cyclic_step_count import CyclicStepCount
+from networks.n20_restart_rule import RestartRule
+from networks.n21_count_limit import CountLimit
+from networks.n22_run_pulse import RunPulse
+from networks.n23_speed_calc import SpeedCalc
+from networks.n24_time_remaining import TimeRemaining
+from networks.n25_read_thermocouples import ReadThermocouples
+from networks.n26_temperature_interlock import TemperatureInterlock
+from networks.n27_thermocouple_faults import ThermocoupleFaults
+from networks.n28_cooling_control import CoolingControl
+from networks.n29_cooling_relays import CoolingRelays
+from networks.test_program import MAX_STEPS, TestProgram, preset_number
+
+
+def tags_path():
+    """The program's tag table, shipped with the package (networks/hmi_tags.yaml)."""
+    return resources.files("networks") / "hmi_tags.yaml"
+
+
+class Settings(Network):
+    """Start-up defaults of the technician's settings (temperature, cooling)."""
+
+    def __init__(self, tc_lower_c: float = 10.0, tc_upper_c: float = 80.0,
+                 cooling_limit_c: float = 40.0) -> None:
+        self.tc_lower_c, self.tc_upper_c, self.cooling_limit_c = tc_lower_c, tc_upper_c, cooling_limit_c
+
+    number = 100
+    title = "Start-up: settings"
+
+    def run(self, s) -> None:
+        for n in range(1, 5):
+            s[f"TC{n}_Lower"] = self.tc_lower_c
+            s[f"TC{n}_Upper"] = self.tc_upper_c
+        s["Cooling_Limit"] = self.cooling_limit_c
+
+
+class LoadTestProgram(Network):
+    """Start-up: the test program into the step table (DB2), its count limit, and the drive's presets."""
+
+    number = 101
+    title = "Start-up: load the test program"
+
+    def __init__(self, program: TestProgram, drive: DriveMap) -> None:
+        self.program, self.drive = program, drive
+
+    def run(self, s) -> None:
+        steps = self.program.steps
+        for i in range(MAX_STEPS):
+            s[f"Step{i + 1}_Preset"] = preset_number(steps[i].speed_kmh) if i < len(steps) else 0
+            s[f"Step{i + 1}_Rotations"] = steps[i].rotations if i < len(steps) else 0
+        s["Steps_In_Program"] = len(steps)
+        s["Cycles_In_Program"] = self.program.cycles
+        s["Count_Limit"] = self.program.count_limit
+        for k, (param, hz) in enumerate(zip(self.drive.presets, self.drive.profile.limits.presets_hz), start=1):
+            # What the drive holds: its factory preset at the register's resolution.
+            stored = param.field.decode(param.field.encode(hz)) if param is not None else hz
+            s[f"Preset{k}_Hz"] = stored
+            s[f"Preset{k}_Hz_New"] = stored
+
+
+def build_program(drive: DriveMap, port: Port, test_program: TestProgram) -> Program:
+    networks: list[Network] = [
+        CommLoad(port),
+        ModbusMaster(port, drive.slave_id),
+        SendWrite(), WriteDone(drive), WriteFailed(),
+        *receive_cycle(drive),
+        CommSupervision(),
+        WriteCommands(drive),
+        StopRequest(),
+        RotationCount(),
+        CyclicStepCount(),
+        RestartRule(),
+        CountLimit(),
+        RunPulse(),
+        SpeedCalc(),
+        TimeRemaining(),
+        ReadThermocouples(),
+        TemperatureInterlock(),
+        ThermocoupleFaults(),
+        CoolingControl(),
+        CoolingRelays(),
+    ]
+    assert [n.number for n in networks] == list(range(1, 30))
+    return Program(networks, startup=[Settings(), LoadTestProgram(test_program, drive)])

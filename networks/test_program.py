@@ -1,0 +1,135 @@
+"""Test programs as the technician writes them: YAML, validated at the edge.
+
+A test program is a list of steps, each a speed (one of the drive's seven
+presets, km/h) and a number of drum rotations, optionally repeated. The count
+limit of the program is the total of its rotations unless given.
+
+```yaml
+name: Front fork, customer A
+steps:
+  - {speed_kmh: 18, rotations: 5000}
+cycles: 1            # repeat the list this many times
+count_limit: 5000    # optional; default = cycles * sum of rotations
+```
+"""
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from drive_sim.plant_api import KMH_PER_DRUM_HZ, SUPPLY_HZ_PER_DRUM_HZ
+
+PRESET_SPEEDS_KMH = (12.0, 18.0, 20.0, 25.0, 35.0, 40.0, 45.0)
+"""The seven program speeds; the drive stores one preset frequency for each (thesis §3.6)."""
+
+MAX_STEPS = 16
+"""Steps the PLC's step table (DB "Steps") holds."""
+
+
+def supply_hz_for(speed_kmh: float) -> float:
+    """Drive frequency [Hz] for a tangential drum speed [km/h]: v / 12 km/h * 16.1 Hz (eq. 1.26-1.27)."""
+    return speed_kmh / KMH_PER_DRUM_HZ * SUPPLY_HZ_PER_DRUM_HZ
+
+
+def preset_number(speed_kmh: float) -> int:
+    """1-based preset index of a program speed."""
+    return PRESET_SPEEDS_KMH.index(float(speed_kmh)) + 1
+
+
+class Step(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    speed_kmh: float
+    rotations: int = Field(gt=0, le=10_000_000)
+
+    @field_validator("speed_kmh")
+    @classmethod
+    def _is_preset(cls, v: float) -> float:
+        if float(v) not in PRESET_SPEEDS_KMH:
+            raise ValueError(f"must be one of the seven preset speeds {list(PRESET_SPEEDS_KMH)} km/h")
+        return float(v)
+
+
+class TestProgram(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    __test__ = False  # not a pytest class
+
+    name: str
+    description: str = ""
+    steps: list[Step] = Field(min_length=1, max_length=MAX_STEPS)
+    cycles: int = Field(default=1, ge=1, le=100_000)
+    count_limit: int | None = Field(default=None, gt=0, le=100_000_000)
+
+    @model_validator(mode="after")
+    def _limit(self) -> "TestProgram":
+        if self.count_limit is None:
+            self.count_limit = self.cycles * sum(s.rotations for s in self.steps)
+        return self
+
+    @property
+    def total_rotations(self) -> int:
+        return self.cycles * sum(s.rotations for s in self.steps)
+
+
+class ProgramFileError(ValueError):
+    """A test program file that does not validate: names the file, line and field."""
+
+
+def _line_of(text: str, loc: tuple) -> int | None:
+    """Line of the YAML node at pydantic location `loc` (1-based), if it can be found."""
+    node = yaml.compose(text)
+    line = None
+    for key in loc:
+        if node is None:
+            break
+        if isinstance(node, yaml.MappingNode):
+            nxt = next((v for k, v in node.value if k.value == key), None)
+            if nxt is None:
+                break
+            line = next(k for k, v in node.value if k.value == key).start_mark.line + 1
+            node = nxt
+        elif isinstance(node, yaml.SequenceNode) and isinstance(key, int) and key < len(node.value):
+            node = node.value[key]
+            line = node.start_mark.line + 1
+        else:
+            break
+    return line
+
+
+def parse_program(text: str, source: str = "<string>") -> TestProgram:
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        line = mark.line + 1 if mark else "?"
+        raise ProgramFileError(f"{source}:{line}: not valid YAML: {e}") from None
+    if not isinstance(data, dict):
+        raise ProgramFileError(f"{source}:1: expected a mapping with name and steps")
+    try:
+        return TestProgram.model_validate(data)
+    except ValidationError as e:
+        err = e.errors()[0]
+        loc = tuple(err["loc"])
+        field = ".".join(str(p) for p in loc) or "(top)"
+        line = _line_of(text, loc) or 1
+        raise ProgramFileError(f"{source}:{line}: field {field}: {err['msg']}") from None
+
+
+def load_program(name_or_path: str | Path) -> TestProgram:
+    """A program by file path, or by the name of one shipped in networks/programs (e.g. "demo")."""
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml") and path.exists():
+        return parse_program(path.read_text(), str(path))
+    shipped = resources.files("networks") / "programs" / f"{name_or_path}.yaml"
+    if shipped.is_file():
+        return parse_program(shipped.read_text(), f"networks/programs/{name_or_path}.yaml")
+    raise ProgramFileError(f"{name_or_path}: no such program file, and no shipped program of that name "
+                           f"(shipped: {', '.join(shipped_programs())})")
+
+
+def shipped_programs() -> list[str]:
+    folder = resources.files("networks") / "programs"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))

@@ -1,0 +1,164 @@
+"""`camdrum bench runtime`: how fast the scan is, traced and untraced, and how steady in real time.
+
+A synthetic program of 29 networks, each about ten instructions of mixed kind (bit
+logic, a timer, an edge, a counter, word moves and compares, Real scaling), runs:
+
+1. in virtual time, tracing off: median wall time per scan (target <= 100 us);
+2. the same with tracing to a JSON Lines file: the ratio to 1 (target <= 3x);
+3. in real time at a 10 ms minimum cycle over 3000 cycles (30 s; ``--quick``: 300):
+   cycle-start jitter, i.e. lateness against the absolute grid, p99 (target <= 1 ms),
+   under SCHED_FIFO priority where the OS grants it (reported).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import tempfile
+import time
+from typing import Any
+
+from plc.clock import RealClock, VirtualClock, realtime_priority
+from plc.config import CPUConfig
+from plc.cpu import CPU
+from plc.instructions import CTU, LIMIT, NORM_X, R_TRIG, SCALE_X, TON
+from plc.io import MemoryIO
+from plc.program import Network, Program
+from plc.tags import Tag, TagTable
+
+NETWORKS = 29
+TARGETS = {"scan_us_median": 100.0, "traced_ratio": 3.0, "jitter_p99_ms": 1.0}
+
+
+class SyntheticNetwork(Network):
+    """About ten instructions: 4 bit operations, TON, R_TRIG, CTU, 2 word operations, 3 Real ones."""
+
+    def __init__(self, number: int) -> None:
+        self.number, self.title = number, f"synthetic {number}"
+        self.ton, self.edge, self.ctu = TON(), R_TRIG(), CTU()
+        n = number
+        self.inp, self.mem, self.out = f"In{n % 8}", f"Mem{n}", f"Out{n}"
+        self.count, self.acc, self.speed = f"Count{n}", f"Acc{n}", f"Speed{n}"
+
+    def run(self, s) -> None:
+        run = s[self.inp] and not s[self.mem]                      # A, AN
+        timed = self.ton(s, IN=run or s["Clock_5Hz"], PT=30)       # O, TON
+        done = self.ctu(s, CU=self.edge(s, CLK=timed), R=s["Reset"], PV=50)   # R_TRIG, CTU
+        s[self.count] = self.ctu.CV                                # MOVE word
+        s[self.acc] = LIMIT(0, s[self.acc] + 3, 30000)             # ADD, LIMIT word
+        speed = SCALE_X(0.0, NORM_X(0, self.ctu.CV, 50), 45.0)     # NORM_X, SCALE_X Real
+        s[self.speed] = speed
+        s[self.mem] = done and speed > 20.0                        # CMP Real, = coil
+        s[self.out] = timed
+
+
+def synthetic_tags() -> TagTable:
+    tags = [Tag(name=f"In{k}", address=f"%I0.{k}", type="Bool") for k in range(8)]
+    tags += [Tag(name="Reset", address="%I1.0", type="Bool"),
+             Tag(name="Clock_5Hz", address="%M0.1", type="Bool")]
+    for n in range(1, NETWORKS + 1):
+        tags += [Tag(name=f"Mem{n}", address=f"%M{10 + n // 8}.{n % 8}", type="Bool"),
+                 Tag(name=f"Out{n}", address=f"%Q{n // 8}.{n % 8}", type="Bool"),
+                 Tag(name=f"Count{n}", address=f"%MW{100 + 2 * n}", type="Int"),
+                 Tag(name=f"Acc{n}", address=f"%MW{200 + 2 * n}", type="Int"),
+                 Tag(name=f"Speed{n}", address=f"%MD{300 + 4 * n}", type="Real")]
+    return TagTable(tags, file="<synthetic>")
+
+
+def synthetic_program() -> Program:
+    return Program([SyntheticNetwork(n) for n in range(1, NETWORKS + 1)])
+
+
+def _scan_times(cpu: CPU, io: MemoryIO, scans: int) -> list[int]:
+    cpu.startup()
+    times = []
+    clock = time.perf_counter_ns
+    for k in range(scans):
+        io.inputs[0] = (k // 10) & 0xFF
+        io.inputs[1] = 1 if k % 500 == 0 else 0
+        t = clock()
+        cpu.scan()
+        times.append(clock() - t)
+    return times
+
+
+def virtual(scans: int, trace_path: str | None = None) -> list[int]:
+    io = MemoryIO()
+    cpu = CPU(synthetic_program(), synthetic_tags(), io, VirtualClock(10_000_000), CPUConfig(),
+              trace=trace_path)
+    try:
+        return _scan_times(cpu, io, scans)
+    finally:
+        cpu.close()
+
+
+def realtime(cycles: int, cycle_ms: int = 10) -> list[int]:
+    io = MemoryIO()
+    cpu = CPU(synthetic_program(), synthetic_tags(), io, RealClock(),
+              CPUConfig(min_cycle_ms=cycle_ms))
+    cpu.startup()
+    lateness = []
+    for _ in range(cycles):
+        cpu.scan()
+        lateness.append(cpu.last_lateness_ns)
+    return lateness
+
+
+def _p(values: list[int], q: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(q * len(ordered)))]
+
+
+def measure(quick: bool = False) -> dict[str, Any]:
+    scans = 2000 if quick else 10000
+    untraced = virtual(scans)
+    with tempfile.TemporaryDirectory() as tmp:
+        traced = virtual(scans, os.path.join(tmp, "bench.jsonl"))
+    cycles = 300 if quick else 3000
+    with realtime_priority() as prioritised:
+        lateness = realtime(cycles)
+    median = statistics.median(untraced)
+    traced_median = statistics.median(traced)
+    result = {
+        "scan_us_median": round(median / 1e3, 2),
+        "scan_us_p99": round(_p(untraced, 0.99) / 1e3, 2),
+        "scans_per_s": round(1e9 / statistics.mean(untraced)),
+        "traced_scan_us_median": round(traced_median / 1e3, 2),
+        "traced_ratio": round(traced_median / median, 2),
+        "jitter_p99_ms": round(_p(lateness, 0.99) / 1e6, 3),
+        "jitter_max_ms": round(max(lateness) / 1e6, 3),
+        "realtime_cycles": cycles,
+        "realtime_cycle_ms": 10,
+        "realtime_sched_fifo": prioritised,
+        "virtual_scans": scans,
+        "networks": NETWORKS,
+        "instructions_per_network": 10,
+    }
+    result["targets"] = TARGETS
+    result["targets_met"] = {k: result[k] <= v for k, v in TARGETS.items()}
+    return result
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="camdrum bench runtime", description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--quick", action="store_true", help="shorter runs (real time: 300 cycles, 3 s)")
+    args = parser.parse_args(argv)
+    result = measure(args.quick)
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    rows = [("virtual scan, median", f"{result['scan_us_median']} us", "<= 100 us"),
+            ("virtual scan, p99", f"{result['scan_us_p99']} us", ""),
+            ("scans per second", f"{result['scans_per_s']}", ""),
+            ("traced scan, median", f"{result['traced_scan_us_median']} us", ""),
+            ("traced / untraced", f"{result['traced_ratio']}x", "<= 3x"),
+            (f"real-time jitter p99 ({result['realtime_cycles']} x 10 ms)", f"{result['jitter_p99_ms']} ms", "<= 1 ms"),
+            ("real-time jitter max", f"{result['jitter_max_ms']} ms", ""),
+            ("real-time under SCHED_FIFO", "yes" if result["realtime_sched_fifo"] else "no", "")]
+    print(f"{'measure':<40} {'value':>12}  target")
+    for name, value, target in rows:
+        print(f"{name:<40} {value:>12}  {target}")
+    print("targets met:", ", ".join(f"{k}={'yes' if v else 'NO'}" for k, v in result["targets_met"].items()))
+    return 0

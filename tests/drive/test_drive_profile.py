@@ -1,0 +1,103 @@
+"""Profiles: the register map as data, its validation and its value encoding."""
+from __future__ import annotations
+
+
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from drive_sim.profile import PROFILES_DIR, Role, load_profile, parse_profile
+from drive_sim.yamlconfig import ConfigError
+
+NFO_TEXT = (PROFILES_DIR / "nfo-sinus.yaml").read_text()
+PROFILES = {name: load_profile(name) for name in ("nfo-sinus", "abb-style")}
+
+
+def test_nfo_registers_follow_the_adi_scheme(nfo):
+    f = nfo.field(Role.output_hz)
+    assert f.adi == 125 and f.status == "known"
+    assert nfo.base_address(f) == 0x020C + 4 * 125
+    assert nfo.s7_data_addr(f) == 40001 + 0x020C + 4 * 125
+    assert nfo.s7_data_addr(f, function=4) == 30001 + 0x020C + 4 * 125
+
+
+def test_nfo_presets_are_marked_assumed_and_known_adis_known(nfo):
+    for n in range(1, 8):
+        assert nfo.field(Role(f"preset_{n}")).status == "assumed"
+    for role, adi in [(Role.current_a, 120), (Role.power_w, 121), (Role.power_factor, 122),
+                      (Role.setpoint_hz, 124), (Role.mode, 34), (Role.command, 35), (Role.control_hz, 195)]:
+        assert (nfo.field(role).adi, nfo.field(role).status) == (adi, "known")
+
+
+def test_the_second_profile_is_a_different_family(nfo, abb):
+    assert abb.addressing.scheme == "flat" and abb.command.style == "bits"
+    assert abb.base_address(abb.field(Role.command)) == 0
+    # 16384 counts = 80 Hz max there, 10 counts per Hz in the NFO map
+    assert abb.field(Role.setpoint_hz).encode(80.0) == [16384]
+    assert nfo.field(Role.setpoint_hz).encode(80.0) == [800]
+
+
+def test_load_by_path_equals_load_by_name(tmp_path):
+    p = tmp_path / "mine.yaml"
+    p.write_text(NFO_TEXT)
+    assert load_profile(p) == load_profile("nfo-sinus")
+
+
+@pytest.mark.parametrize(
+    "old, new, field, line_of",
+    [
+        ("adi: 125", "adi: 124", "fields.11", "FREQ_OUT"),             # two fields on one ADI
+        ("type: uint16, status: assumed, description: \"active", "type: uint17, status: assumed, description: \"active",
+         "fields.23.type", "name: FAULT,"),
+        ("  stride: 4", "  stride: 0", "addressing.stride", "stride: 0"),
+        ("  stop: 0\n", "", "command.stop", "style: value"),
+        ("role: fault_code", "role: fault_kode", "fields.23.role", "name: FAULT,"),
+        ("scale: 1000, unit: A", "scale: -1, unit: A", "fields.7.scale", "I_RMS"),
+    ],
+)
+def test_errors_name_file_line_and_field(old, new, field, line_of):
+    assert old in NFO_TEXT
+    text = NFO_TEXT.replace(old, new, 1)
+    with pytest.raises(ConfigError) as info:
+        parse_profile(text, "bench.yaml")
+    err = info.value
+    assert err.file == "bench.yaml" and err.field == field
+    lines = text.splitlines()
+    expected = next(i for i, l in enumerate(lines, 1) if line_of in l)
+    # a missing key is reported at its mapping; others on their own line
+    assert err.line == expected or (field == "command.stop" and err.line == expected - 1)
+    assert str(err).startswith(f"bench.yaml:{err.line}: {field}:")
+
+
+def test_missing_role_and_unknown_profile_are_clear(tmp_path):
+    text = NFO_TEXT.replace("role: fault_code,", "role: fault_reset,", 1)
+    with pytest.raises(ConfigError, match="role fault_reset already given"):
+        parse_profile(text, "x.yaml")
+    with pytest.raises(ConfigError, match="no such profile .*nfo-sinus"):
+        load_profile("no-such-drive")
+    bad = tmp_path / "b.yaml"
+    bad.write_text("name: [unclosed\n")
+    with pytest.raises(ConfigError) as info:
+        load_profile(bad)
+    assert info.value.file == str(bad) and info.value.line is not None
+
+
+def test_every_writable_nfo_field_has_a_range(nfo):
+    for f in nfo.fields:
+        if f.writable and f.role not in (Role.mode, Role.command):
+            assert f.min is not None and f.max is not None, f.name
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.sampled_from(["nfo-sinus", "abb-style"]), st.data())
+def test_encode_decode_round_trip_to_the_resolution(name, data):
+    prof = PROFILES[name]
+    f = data.draw(st.sampled_from(prof.fields))
+    bits = 16 * f.words
+    lo, hi = (-(2 ** (bits - 1)), 2 ** (bits - 1) - 1) if f.type.startswith("int") else (0, 2 ** bits - 1)
+    raw = data.draw(st.integers(lo, hi))
+    value = raw / f.scale
+    regs = f.encode(value)
+    assert len(regs) == f.words and all(0 <= r <= 0xFFFF for r in regs)
+    assert f.decode(regs) == pytest.approx(value, abs=0.5 / f.scale)
+    # saturates instead of wrapping
+    assert f.decode(f.encode((hi + 10) / f.scale)) == pytest.approx(hi / f.scale)

@@ -1,0 +1,25 @@
+# A small tag table in the shape of hmi_tags.yaml, for the HMI's own tests.
+tags:
+  - {name: Init_Button, address: "%M10.0", type: Bool, access: read-write, screen: root, description: Initiering}
+  - {name: Start_Button, address: "%M10.1", type: Bool, access: read-write, screen: program, description: Start}
+  - {name: Stop_Button, address: "%M10.2", type: Bool, access: read-write, screen: program, description: Stopp}
+  - {name: Motor_Run, address: "%M10.3", type: Bool, screen: [root, program], description: Motor i drift}
+  - {name: Speed_Kmh, address: "%MD20", type: Real, unit: km/h, screen: program, description: Tangentiell hastighet}
+  - {name: Count_Limit, address: "%MD24", type: DInt, access: read-write, unit: rev, min: 1, max: 10000000, screen: program, description: Varvgräns}
+  - {name: Temp_1, address: "%MD30", type: Real, unit: °C, screen: [program, temperature], description: Temperatur 1}
+  - {name: Temp_2, address: "%MD34", type: Real, unit: °C, screen: [program, temperature], description: Temperatur 2}
+  - {name: Temp_3, address: "%MD38", type: Real, unit: °C, screen: [program, temperature], description: Temperatur 3}
+  - {name: Temp_4, address: "%MD42", type: Real, unit: °C, screen: [program, temperature], description: Temperatur 4}
+  - {name: Temp_1_Low, address: "%MD46", type: Real, access: read-write, unit: °C, min: 0, max: 150, screen: temperature, description: Undre gräns 1}
+  - {name: Temp_1_Active, address: "%M11.0", type: Bool, access: read-write, screen: temperature, description: Aktiv 1}
+  - {name: Temp_1_Interval, address: "%M11.1", type: Bool, screen: temperature, description: Intervall 1}
+  - {name: Cooling_Limit, address: "%MD50", type: Real, access: read-write, unit: °C, min: 0, max: 120, screen: cooling, description: Gräns}
+  - {name: Test_Air, address: "%M11.2", type: Bool, access: read-write, screen: cooling, description: Test luft}
+  - {name: Preset_1_Hz, address: "%MD54", type: Real, access: read-write, unit: Hz, min: 0, max: 80, screen: velocity, description: Förval 1}
+  - {name: Comm_Fault, address: "%M12.0", type: Bool, screen: root, description: Kommunikationsfel}
+  - {name: Temp_Stop, address: "%M12.1", type: Bool, screen: root, description: Temperaturstopp}
+  - {name: Count_Limit_Reached, address: "%M12.2", type: Bool, screen: root, description: Varvgräns nådd}
+  - {name: Drive_Fault, address: "%M12.3", type: Bool, screen: root, description: Fel i frekvensomvandlaren}
+  - {name: Drum_Count, address: "%ID1000", type: DInt, unit: rev, screen: program, description: Varv sedan start (HSC1)}
+  - {name: Stop_Request, address: "%M13.0", type: Bool, description: Stoppbegäran (N17)}
+  - {name: Motor_Fan, address: "%Q0.2", type: Bool, screen: cooling, description: Motorfläkt}

@@ -1,0 +1,254 @@
+"""Interlock properties of the program, in virtual time, under random HMI actions,
+temperatures and comm faults.
+
+Stop bound (stated in docs/program.md): a stop trigger raised in scan k is on
+the drive's terminals within STOP_BOUND_SCANS scans plus two transactions on the
+wire: one scan to load the stop (network 16), one for network 3 to fire REQ,
+one for network 2 to send it, waiting at most for the one transaction already
+in flight, and the stop frame itself.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from hypothesis import given, settings, strategies as st
+
+from drive_sim.profile import Role
+from plc.modbus_link import LineSettings
+
+
+CYCLE_MS = 20.0
+CYCLE_NS = int(CYCLE_MS * 1e6)
+LINE = LineSettings(9600)
+LONGEST_TX_NS = LINE.transaction_ns(8, 9)  # a two-register read: the longest the cycle does
+STOP_BOUND_SCANS = 4
+STOP_BOUND_NS = STOP_BOUND_SCANS * CYCLE_NS + 2 * LONGEST_TX_NS + CYCLE_NS
+"""4 scans + 2 transactions + one cycle of phase: 4*20 + 2*26 + 20 = 152 ms at 9600 Bd and 20 ms cycles."""
+NO_RESPONSE_NS = 3 * (1_000_000_000 + 8 * LINE.char_ns)
+"""(RETRIES + 1) x RESP_TO plus the request on the wire: when 16#80C8 comes at the latest."""
+
+
+@dataclass
+class Wire:
+    """What reached the drive: command writes with their arrival times."""
+
+    command_address: int
+    run_value: int
+    stop_value: int
+    runs: list[int] = field(default_factory=list)
+    stops: list[int] = field(default_factory=list)
+    arrivals: list[int] = field(default_factory=list)
+
+    def wrap(self, handle):
+        def handle_frame(frame: bytes, now_ns: int):
+            self.arrivals.append(now_ns)
+            if frame[1] == 6 and int.from_bytes(frame[2:4], "big") == self.command_address:
+                value = int.from_bytes(frame[4:6], "big")
+                (self.runs if value == self.run_value else self.stops).append(now_ns)
+            return handle(frame, now_ns)
+        return handle_frame
+
+
+def instrumented(h, tags, prog):
+    s = h.session(tags, prog, cycle_ms=CYCLE_MS, plant_step_ms=CYCLE_MS)
+    profile = s.drive.profile
+    cmd = profile.field(Role.command)
+    wire = Wire(profile.base_address(cmd), profile.command.run_input, profile.command.stop)
+    s.port.link._handle = wire.wrap(s.port.link._handle)
+    return s, wire
+
+
+EVENTS = st.one_of(
+    st.tuples(st.just("press"), st.sampled_from(["Start_Button", "Stop_Button", "Reset_Button",
+                                                 "Init_Button", "Test_Air", "Test_Fan"])),
+    st.tuples(st.just("temp"), st.integers(0, 3), st.floats(0, 120)),
+    st.tuples(st.just("wire_break"), st.integers(0, 3)),
+    st.tuples(st.just("restore"), st.integers(0, 3)),
+    st.tuples(st.just("active"), st.integers(0, 3), st.booleans()),
+    st.tuples(st.just("cooling"), st.booleans(), st.booleans(), st.floats(20, 60)),
+    st.tuples(st.just("offline"), st.floats(0.2, 4.5)),
+)
+SCENARIO = st.lists(st.tuples(st.floats(0.05, 1.5), EVENTS), min_size=3, max_size=8)
+
+
+def temperature_alarm(cpu) -> bool:
+    """An active, armed thermometer reading a temperature outside its interval."""
+    for n in range(1, 5):
+        raw = cpu.read(f"TC{n}_Raw")
+        if not -2700 <= raw <= 13720:
+            continue
+        t = raw / 10
+        if (cpu.read(f"TC{n}_Active") and cpu.read(f"TC{n}_Interval")
+                and not cpu.read(f"TC{n}_Lower") <= t <= cpu.read(f"TC{n}_Upper")):
+            return True
+    return False
+
+
+@settings(max_examples=12, deadline=None)
+@given(scenario=SCENARIO)
+def test_interlocks_under_random_actions(h, tags, scenario):
+    s, wire = instrumented(h, tags, h.program((25, 40), (45, 60), (12, 10)))
+    cpu, plant, link = s.cpu, s.plant, s.port.link
+    for n in range(1, 5):
+        cpu.queue_write(f"TC{n}_Upper", 60.0)
+    h.start_program(s)
+
+    offline_until = 0
+    offline_windows: list[tuple[int, int]] = []
+    trigger_times: list[int] = []
+    alarm_since: int | None = None
+    stop_count = cpu.read("Stop_Count")
+    last_start_press: tuple[int, bool, int] | None = None
+
+    def offline_near(t0: int, t1: int) -> bool:
+        return any(a <= t1 + NO_RESPONSE_NS and b >= t0 for a, b in offline_windows)
+
+    def scan():
+        nonlocal alarm_since, stop_count, offline_until
+        if offline_until and cpu.now_ns >= offline_until:
+            link.offline, offline_until = False, 0
+        s.step()
+        now = cpu.now_ns - CYCLE_NS  # the scan that just ran started here
+        # (5) one request at a time: InProcessLink refuses a second submit, which would STOP the CPU.
+        assert cpu.mode == "RUN", cpu.stop_reason
+        # (6) air and fan together only through the test buttons.
+        if cpu.read("Air_Valve") and cpu.read("Fan_Outlet"):
+            assert cpu.read("Test_Air") or cpu.read("Test_Fan")
+        # (1) record each stop trigger; (7) comm loss leaves nothing running on the PLC.
+        if cpu.read("Stop_Count") != stop_count:
+            stop_count = cpu.read("Stop_Count")
+            trigger_times.append(now)
+        if cpu.read("Comm_Fault"):
+            assert not cpu.read("Program_Active")
+        # (2) never commanded to run while an armed thermometer is out of range, beyond the stop bound.
+        if temperature_alarm(cpu):
+            alarm_since = now if alarm_since is None else alarm_since
+            if not offline_near(alarm_since, now) and now - alarm_since > STOP_BOUND_NS:
+                assert not any(alarm_since + STOP_BOUND_NS < t <= now for t in wire.runs)
+                assert not s.drive.running or cpu.read("Stop_Count") > 0 and wire.stops[-1] >= alarm_since
+                assert not cpu.read("Program_Active")
+        else:
+            alarm_since = None
+
+    def run_for(seconds: float):
+        end = cpu.now_ns + int(seconds * 1e9)
+        while cpu.now_ns < end:
+            scan()
+
+    for gap, event in scenario:
+        run_for(gap)
+        kind = event[0]
+        if kind == "press":
+            if event[1] == "Start_Button":
+                last_start_press = (cpu.now_ns, cpu.read("Count_Limit_Reached"), cpu.read("Rotations_Since_Reset"))
+            cpu.queue_write(event[1], True)
+            run_for(0.1)
+            cpu.queue_write(event[1], False)
+            scan()
+            if event[1] == "Start_Button" and not cpu.read("Start_Refused") and cpu.read("Program_Mode"):
+                # (3) network 20's rule: a start resets the count only if the limit had been reached.
+                _, reached, before = last_start_press
+                if reached:
+                    assert cpu.read("Rotations_Since_Reset") < before or before == 0
+                else:
+                    assert cpu.read("Rotations_Since_Reset") >= before
+        elif kind == "temp":
+            plant.broken.discard(event[1])
+            plant.override_c[event[1]] = event[2]
+        elif kind == "wire_break":
+            plant.broken.add(event[1])
+        elif kind == "restore":
+            plant.broken.discard(event[1])
+            plant.override_c.pop(event[1], None)
+        elif kind == "active":
+            cpu.queue_write(f"TC{event[1] + 1}_Active", event[2])
+        elif kind == "cooling":
+            cpu.queue_write("Cooling_On", event[1])
+            cpu.queue_write("Cooling_Method", event[2])
+            cpu.queue_write("Cooling_Limit", event[3])
+        elif kind == "offline":
+            link.offline = True
+            offline_until = cpu.now_ns + int(event[1] * 1e9)
+            offline_windows.append((cpu.now_ns, offline_until))
+            was_running = s.drive.running
+            run_for(event[1])
+            if event[1] > 1.0 + 2 * CYCLE_MS / 1000:
+                # (7) the drive's watchdog has stopped it: nothing stuck running on the drive.
+                assert not s.drive.running
+            if event[1] * 1e9 > NO_RESPONSE_NS + STOP_BOUND_NS:
+                assert cpu.read("Comm_Fault") or not was_running and cpu.read("Comm_Error_Count") > 0
+    run_for(1.0)
+
+    # (1) each trigger got a stop write on the drive within the bound (unless the cable was out).
+    for t in trigger_times:
+        if offline_near(t, t + STOP_BOUND_NS):
+            continue
+        assert any(t <= a <= t + STOP_BOUND_NS for a in wire.stops), (t, wire.stops[-5:])
+    # (5) on the wire, frames never overlap: each arrives after the previous transaction's shortest time.
+    gaps = [b - a for a, b in zip(wire.arrivals, wire.arrivals[1:])]
+    assert all(g >= LINE.transaction_ns(8, 7) - 8 * LINE.char_ns for g in gaps)
+
+
+@settings(max_examples=15, deadline=None)
+@given(delay_ms=st.integers(0, 480), limit_reached=st.booleans())
+def test_a_start_survives_a_reset_within_the_500_ms_pulse(h, tags, delay_ms, limit_reached):
+    """(4) Reset pressed `delay_ms` after Start: the start stands, the drive runs."""
+    s, wire = instrumented(h, tags, h.program((18, 6)))
+    cpu = s.cpu
+    h.start_program(s)
+    if limit_reached:
+        s.run_for(20)
+        assert cpu.read("Program_Completed") and not cpu.read("Program_Active")
+    else:
+        h.press(s, "Stop_Button")
+        s.run_for(0.5)
+    cpu.queue_write("Start_Button", True)
+    s.step()
+    s.run_for(delay_ms / 1000)
+    cpu.queue_write("Reset_Button", True)
+    s.step()
+    cpu.queue_write("Start_Button", False)
+    cpu.queue_write("Reset_Button", False)
+    s.run_for(1.0)
+    assert cpu.read("Program_Active")
+    assert s.drive.running
+    assert cpu.read("Rotations_Since_Reset") < 6
+
+
+def test_count_limit_stops_and_restart_follows_network_20(h, tags):
+    """(3) deterministic: limit reached -> stop; start -> count reset; HMI stop -> start keeps counting."""
+    s, wire = instrumented(h, tags, h.program((45, 8)))
+    cpu = s.cpu
+    h.start_program(s)
+    s.run_for(30)
+    assert cpu.read("Program_Completed") and not s.drive.running
+    assert s.observer.stops[-1]["reason"] == "count limit"
+    assert wire.stops and wire.stops[-1] > wire.runs[-1]
+    h.press(s, "Start_Button")
+    assert cpu.read("Rotations_Since_Reset") == 0 and cpu.read("Program_Active")
+    s.run_for(3)
+    h.press(s, "Stop_Button")
+    s.run_for(5)
+    counted = cpu.read("Rotations_Since_Reset")
+    assert 0 < counted < 8
+    h.press(s, "Start_Button")
+    assert cpu.read("Rotations_Since_Reset") >= counted and cpu.read("Program_Active")
+
+
+def test_stop_latency_is_within_the_bound(h, tags):
+    """(1) deterministic: the stop button's write reaches the drive within the stated bound."""
+    s, wire = instrumented(h, tags, h.program((35, 100)))
+    cpu = s.cpu
+    h.start_program(s)
+    worst = 0
+    for k in range(12):
+        s.run_for(0.37 + 0.011 * k)  # land the press at varied phases of the read cycle
+        t = cpu.now_ns
+        cpu.queue_write("Stop_Button", True)
+        s.step()
+        cpu.queue_write("Stop_Button", False)
+        s.run_for(0.3)
+        worst = max(worst, min(a for a in wire.stops if a >= t) - t)
+        h.press(s, "Start_Button")
+    assert worst <= STOP_BOUND_NS
+    print(f"worst stop latency {worst / 1e6:.1f} ms (bound {STOP_BOUND_NS / 1e6:.0f} ms)")
