@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from drive_sim import motor
 from drive_sim.motor import MotorRating
-from drive_sim.profile import PRESET_ROLES, BitsCommand, Field_, Profile, Role
+from drive_sim.profile import PRESET_ROLES, BitsCommand, RegisterField, Profile, Role
 
 ILLEGAL_ADDRESS = 2
 
@@ -33,7 +33,7 @@ class ModbusError(Exception):
 class Access:
     """The leading `words` registers of one field, covered by a register access."""
 
-    field: Field_
+    field: RegisterField
     words: int
 
 
@@ -233,7 +233,7 @@ class Drive:
         if function not in p.write_functions:
             raise ModbusError(1, f"function {function} not supported by {p.name}")
         accesses = resolve(p, address, len(values))
-        decoded: list[tuple[Field_, float]] = []
+        decoded: list[tuple[RegisterField, float]] = []
         i = 0
         for acc in accesses:
             f = acc.field
@@ -252,7 +252,7 @@ class Drive:
         for f, v in decoded:
             self._apply(f.role, v)
 
-    def _check(self, f: Field_, v: float) -> None:
+    def _check(self, f: RegisterField, v: float) -> None:
         p = self.profile
         if f.role == Role.mode and int(v) not in {x for x in (p.modes.local, p.modes.bus, p.modes.auto) if x is not None}:
             raise ModbusError(p.exceptions.out_of_range, f"{f.name}: no mode {int(v)}")

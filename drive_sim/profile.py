@@ -75,7 +75,7 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-class Field_(_Strict):
+class RegisterField(_Strict):
     """One parameter of the drive and where it lives."""
 
     name: str
@@ -201,7 +201,7 @@ class Profile(_Strict):
     exceptions: Exceptions = Exceptions()
     fault_codes: FaultCodes
     limits: Limits
-    fields: tuple[Field_, ...]
+    fields: tuple[RegisterField, ...]
 
     @model_validator(mode="after")
     def _check_map(self) -> "Profile":
@@ -233,17 +233,17 @@ class Profile(_Strict):
             raise ValueError("status_bits: needed with a bits-style command")
         return self
 
-    def base_address(self, f: Field_) -> int:
+    def base_address(self, f: RegisterField) -> int:
         """0-based PDU address of the field's first register."""
         if self.addressing.scheme == "adi":
             return self.addressing.base + self.addressing.stride * f.adi
         return f.address
 
-    def s7_data_addr(self, f: Field_, function: int = 3) -> int:
+    def s7_data_addr(self, f: RegisterField, function: int = 3) -> int:
         """The DATA_ADDR an S7 Modbus_Master uses for this field."""
         return (S7_INPUT_BASE if function == 4 else S7_HOLDING_BASE) + self.base_address(f)
 
-    def field(self, role: Role) -> Field_ | None:
+    def field(self, role: Role) -> RegisterField | None:
         return next((f for f in self.fields if f.role == role), None)
 
 

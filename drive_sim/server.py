@@ -17,10 +17,13 @@ A pseudo-terminal would otherwise move the whole reply in microseconds.
 While serving, the drive and its load are stepped in real time every `tick_ns`
 (and to the moment of each request before it is answered).
 
-pymodbus's server classes are not used: they answer other slave ids, reply as
-fast as the transport allows and frame by length rather than by silence, and
-none of that can be switched off in 3.16. pymodbus still decodes and encodes
-every PDU (see `drive_sim.slave`).
+pymodbus's server classes are not used. In 3.16 `ignore_missing_devices=True`
+and `broadcast_enable=True` would make it silent for other ids and for
+broadcasts, but its RTU framer finds frames by their computed length and hunts
+byte by byte through anything it cannot parse (so t1.5/t3.5 cannot be enforced,
+and an unknown function code is skipped instead of answered with 01), and it
+writes each reply as soon as it is computed, with no hook for the t3.5 wait or
+character pacing. pymodbus still decodes and encodes every PDU (`drive_sim.slave`).
 """
 from __future__ import annotations
 

@@ -2,9 +2,10 @@
 
 What a real RS-485 slave does, and pymodbus's server does not by default:
 - a frame with a bad CRC, or addressed to another id, is ignored: no reply
-  (pymodbus answers unknown ids with exception 04);
+  (pymodbus 3.16's server answers unknown ids by default, with exception 0x0B);
 - broadcast (id 0) writes are applied and never answered; broadcast reads ignored;
-- a frame whose length does not fit its function code is a framing error: ignored;
+- a frame whose length does not fit its function code, or longer than 256
+  bytes, is a framing error: ignored;
 - a well-formed request the drive refuses gets an exception reply:
   01 unknown function, 02 address outside the profile's access rules, 03 bad
   quantity or value, and the profile's codes for "not in bus mode" and "faulted".
@@ -32,7 +33,7 @@ from pymodbus.pdu.register_message import (
 from drive_sim.drive import Drive, ModbusError
 from drive_sim.faults import FaultKind, Faults
 from drive_sim.profile import S7_HOLDING_BASE, S7_INPUT_BASE, Profile
-from drive_sim.rtu import crc_ok, with_crc
+from drive_sim.rtu import MAX_ADU_BYTES, crc_ok, with_crc
 
 ILLEGAL_FUNCTION, ILLEGAL_VALUE = 1, 3
 BROADCAST = 0
@@ -101,11 +102,14 @@ class RtuSlave:
     def handle_frame(self, frame: bytes, now_ns: int) -> Reply | None:
         """The reply to one delimited RTU frame received at `now_ns`, or None for silence."""
         self.stats["frames"] += 1
-        if len(frame) < 4 or not crc_ok(frame):
-            self.stats["bad_crc" if len(frame) >= 4 else "too_short"] += 1
+        if not 4 <= len(frame) <= MAX_ADU_BYTES:
+            self.stats["too_short" if len(frame) < 4 else "too_long"] += 1
+            return None
+        if not crc_ok(frame):
+            self.stats["bad_crc"] += 1
             return None
         sid, pdu = frame[0], frame[1:-2]
-        if sid not in (self.slave_id, BROADCAST, 7):
+        if sid not in (self.slave_id, BROADCAST):
             self.stats["other_id"] += 1
             return None
         if pdu[0] == 0 or pdu[0] & 0x80:

@@ -10,8 +10,8 @@ from aiohttp import web
 class BackgroundServer:
     """`with BackgroundServer(app) as url:` serves `app` on a free loopback port until the block ends."""
 
-    def __init__(self, app: web.Application, host: str = "127.0.0.1", port: int = 0):
-        self.app, self.host, self.port = app, host, port
+    def __init__(self, app: web.Application, host: str = "127.0.0.1", port: int = 0, ssl_context=None):
+        self.app, self.host, self.port, self.ssl_context = app, host, port, ssl_context
         self._ready = threading.Event()
         self._loop: asyncio.AbstractEventLoop | None = None
         self._thread = threading.Thread(target=self._serve, name="hmi-server", daemon=True)
@@ -22,7 +22,7 @@ class BackgroundServer:
         runner = web.AppRunner(self.app, shutdown_timeout=2)
         try:
             loop.run_until_complete(runner.setup())
-            site = web.TCPSite(runner, self.host, self.port)
+            site = web.TCPSite(runner, self.host, self.port, ssl_context=self.ssl_context)
             loop.run_until_complete(site.start())
             self.port = site._server.sockets[0].getsockname()[1]
         except BaseException as exc:  # reported to the starting thread
@@ -39,7 +39,7 @@ class BackgroundServer:
         self._ready.wait(10)
         if self._error is not None:
             raise self._error
-        return f"http://{self.host}:{self.port}"
+        return f"{'https' if self.ssl_context else 'http'}://{self.host}:{self.port}"
 
     def __exit__(self, *exc: object) -> None:
         self._loop.call_soon_threadsafe(self._loop.stop)

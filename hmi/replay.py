@@ -109,6 +109,7 @@ class Replay:
         values: dict[str, Any] = {}
         if self.tags is not None:
             values = {t.name: (False if t.type == "Bool" else 0.0 if t.type == "Real" else 0) for t in self.tags}
+        self._zero = dict(values)  # memory starts cleared: the value of a tag before its first change
 
         def change(pos: Pos, tag: str, new: Any, source: str, network=None) -> None:
             old = values.get(tag, MISSING)
@@ -147,8 +148,7 @@ class Replay:
         return self.changes[tag][i].new if i >= 0 else self._initial(tag)
 
     def _initial(self, tag: str) -> Any:
-        changes = self.changes.get(tag)
-        return changes[0].old if changes and changes[0].old is not None else MISSING
+        return self._zero.get(tag, MISSING)
 
     def values(self, pos: Pos) -> dict[str, Any]:
         names = [t.name for t in self.tags] if self.tags is not None else sorted(self.changes)
@@ -292,13 +292,14 @@ class Replay:
             }[c.source]
             return node
         net = rec["networks"][k]
-        prev = self._previous_run(c.network, c.pos)
-        before = prev.get("r", {}) if prev is not None else {}
+        prev_pos = self._previous_run(c.network, c.pos)
         for t, v in net.get("r", {}).items():
-            was = before.get(t, MISSING)
+            # compared with what the tag held when the network last ran, read or not
+            was = self._as_read(t, prev_pos) if prev_pos is not None else MISSING
             entry = {"tag": t, "value": v, "before": None if was is MISSING else was}
             (node["unchanged"] if was is not MISSING and was == v else node["inputs"]).append(entry)
-        prev_x = {key: res for key, res in (prev.get("x", []) if prev is not None else [])}
+        prev = self.records[prev_pos[0]]["networks"][prev_pos[1]] if prev_pos is not None else {}
+        prev_x = {key: res for key, res in prev.get("x", [])}
         for key, res in net.get("x", []):
             if prev_x.get(key, MISSING) != res:
                 node["externals"].append({"key": key, "result": res})
@@ -312,10 +313,12 @@ class Replay:
                     node["causes"].append(self._explain(cause, depth - 1, seen))
         return node
 
-    def _previous_run(self, network, pos: Pos) -> dict | None:
+    def _previous_run(self, network, pos: Pos) -> Pos | None:
         positions = self._by_network.get(network, [])
         i = bisect_left(positions, pos) - 1
-        if i < 0:
-            return None
-        ri, k = positions[i]
-        return self.records[ri]["networks"][k]
+        return positions[i] if i >= 0 else None
+
+    def _as_read(self, tag: str, pos: Pos) -> Any:
+        """The value the network at `pos` saw for `tag` (before its own writes)."""
+        c = self.last_change(tag, pos, before_writes=True)
+        return c.new if c is not None else self._initial(tag)

@@ -8,8 +8,12 @@ corrects the program too.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-from drive_sim.profile import PRESET_ROLES, Field_, Profile, Role
+from drive_sim.profile import PRESET_ROLES, Profile, Role
+
+if TYPE_CHECKING:
+    from drive_sim.profile import RegisterField
 
 # Write kinds (tag Write_Kind): what a loaded write is, so networks 4-5 can acknowledge it.
 INIT, MANUAL, SPEED, RUN, STOP, FAULT_RESET = 1, 2, 3, 4, 5, 6
@@ -21,7 +25,7 @@ PRESET_BASE = 10
 class Param:
     """One drive parameter as Modbus_Master reaches it."""
 
-    field: Field_
+    field: "RegisterField"
     data_addr: int
     """S7 DATA_ADDR (40001 + PDU address)."""
 

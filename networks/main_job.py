@@ -254,10 +254,13 @@ def build_session(program: str | TestProgram = "demo", *, profile: str = "nfo-si
                   cycle_ms: float = 10.0, realtime: bool = False, port: str | None = None,
                   trace: str | Path | None = None, actions: list[Action] | None = None,
                   faults: FaultConfig | None = None, plant_step_ms: float | None = None,
-                  watchdog_ms: int = 1000, verbose: bool = False, tags: TagTable | None = None) -> Session:
+                  watchdog_ms: int = 1000, verbose: bool = False, tags: TagTable | None = None,
+                  paced: bool = False) -> Session:
     """Build the PLC, its program and what it drives; nothing runs until `step()`.
 
     `port` (a real drive on a serial device) implies real time and no emulated drive.
+    `paced` keeps the in-process link but runs on the real clock (an HMI on the
+    embedded bench); `realtime` goes over a pty pair to the drive's RTU server.
     """
     test_program = program if isinstance(program, TestProgram) else load_program(program)
     prof = load_profile(profile)
@@ -266,7 +269,7 @@ def build_session(program: str | TestProgram = "demo", *, profile: str = "nfo-si
     realtime = realtime or port is not None
     closers: list = []
     drive = slave = plant_obj = drive_plant = None
-    t0 = time.monotonic_ns() if realtime else 0
+    t0 = time.monotonic_ns() if realtime or paced else 0
     if port is None:
         drive = Drive(prof, watchdog_ms=watchdog_ms, t0_ns=t0)
         slave = RtuSlave(drive, 1, Faults(faults))
@@ -301,7 +304,7 @@ def build_session(program: str | TestProgram = "demo", *, profile: str = "nfo-si
         io = PlantIO(drive_plant, lock=lock if realtime else None)
     else:
         io = _NoPlantIO()
-    if realtime:
+    if realtime or paced:
         clock, config = RealClock(), CPUConfig(min_cycle_ms=max(1, round(cycle_ms)))
     else:
         clock, config = VirtualClock(cycle_ns), CPUConfig()

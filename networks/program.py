@@ -105,3 +105,13 @@ def build_program(drive: DriveMap, port: Port, test_program: TestProgram) -> Pro
     ]
     assert [n.number for n in networks] == list(range(1, 30))
     return Program(networks, startup=[Settings(), LoadTestProgram(test_program, drive)])
+
+
+def program_factory(program: str | TestProgram = "demo", profile: str = "nfo-sinus"):
+    """A builder of the program with no link behind its port, for `plc.replay.replay` (the trace supplies the replies)."""
+    from drive_sim.profile import load_profile
+    from networks.test_program import load_program
+
+    test_program = program if isinstance(program, TestProgram) else load_program(program)
+    drive = DriveMap.from_profile(load_profile(profile))
+    return lambda: build_program(drive, Port(), test_program)

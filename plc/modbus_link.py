@@ -18,7 +18,6 @@ is `plc.modbus`'s business, never the link's.
 from __future__ import annotations
 
 import queue
-import struct
 import threading
 from collections import Counter
 from dataclasses import dataclass, field

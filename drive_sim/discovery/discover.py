@@ -4,15 +4,18 @@ The steps, in order (each is one function below):
 
 1. `Problem`: the recording on a uniform grid of its own rate, the run file, the
    drum period P. The simulation starts from rest at drum arc 0; measured time
-   t_m maps to simulated time T0 + offset + t_m, with T0 one revolution of
-   lead-in (so the motion carries the previous revolution's memory, as on the rig)
-   and the offset (drum phase at the recording's start) found by the tool.
+   t_m maps to simulated time T0 + offset + t_m, with T0 a lead-in (the start
+   transient dies out in it) and the offset in [0, P) (the drum phase at the
+   recording's start) found by the tool. The first whole revolutions (about 40 %)
+   are for fitting, the rest is held out: the fit must carry forward in time,
+   which is also what exposes a drifting speed or a warming damper.
 2. `align`: coarse offset by cross-correlation (FFT) of measured and simulated
    signals over one drum period, refined by least squares later as a nuisance parameter.
 3. `fit`: scipy least_squares over the run's `free` parameters, the candidate's
-   parameters and the offset, on the training revolutions only.
-4. `score`: RMSE on the held-out revolutions (alternate whole revolutions), and an
-   information criterion n·ln(MSE) + k·ln(n) on them.
+   parameters and the offset, on the training revolutions only (simulating only
+   as far as they reach).
+4. `score`: RMSE on the held-out revolutions, and an information criterion
+   n·ln(MSE) + k·ln(n) on them.
 5. `decide`: `none` if the baseline's held-out residual is at the noise level;
    otherwise the best candidate (pairs of the three best singles when one is not
    enough) is `explained` if it brings the residual down to the noise level, else
@@ -70,13 +73,23 @@ class Problem:
     rate_hz: float
     period_s: float
     lead_s: float
+    split_s: float
+    """recording time [s] where the held-out part begins (a whole number of revolutions)"""
     path: str = ""
     sim_dt_s: float | None = None
     scale: dict[str, float] = field(default_factory=dict)
 
     @property
-    def duration_s(self) -> float:
-        return self.lead_s + 1.2 * self.period_s + float(self.t[-1]) + 0.05
+    def train(self) -> np.ndarray:
+        return self.t < self.split_s
+
+    @property
+    def test(self) -> np.ndarray:
+        return self.t >= self.split_s
+
+    def sim_duration(self, offset_hi_s: float, upto_s: float | None = None) -> float:
+        """Simulated time needed to cover recording time `upto_s` at offsets up to `offset_hi_s`."""
+        return self.lead_s + offset_hi_s + float(self.t[-1] if upto_s is None else upto_s) + 0.02
 
     def observed(self) -> Observed:
         rig = self.run.rig
@@ -115,7 +128,9 @@ def make_problem(rec: Recording, run, sim_dt_s: float | None = None) -> Problem:
         raise DataError(rec.path, f"recording is {tu[-1]:.2f} s long; at least two drum revolutions "
                                   f"({2 * period:.2f} s) are needed to hold one out", rec.first_line + n - 1, "time_s")
     scale = {k: max(float(np.std(x)), 1e-6) for k, x in meas.items()}
-    return Problem(run, tu, meas, rate, period, max(period, 1.0), rec.path, sim_dt_s, scale)
+    n_rev = int(tu[-1] // period)
+    split = min(max(1, round(0.4 * n_rev)), n_rev - 1) * period
+    return Problem(run, tu, meas, rate, period, LEAD_S, split, rec.path, sim_dt_s, scale)
 
 
 # --- evaluating a parameter set ---------------------------------------------------
@@ -132,8 +147,11 @@ def _sim_channels(res) -> dict[str, np.ndarray]:
     return {"travel": np.asarray(res.travel), "sprung": np.asarray(res.sprung), "unsprung": np.asarray(res.unsprung)}
 
 
-def evaluate(pb: Problem, run, offset_s: float, sim=None) -> Evaluation:
-    res = sim if sim is not None else simulate_run(run, pb.duration_s, pb.sim_dt_s)
+def evaluate(pb: Problem, run, offset_s: float, sim=None, upto_s: float | None = None,
+             offset_hi_s: float | None = None) -> Evaluation:
+    """Simulated channels at the measured times; only up to recording time `upto_s` if given."""
+    hi = offset_s if offset_hi_s is None else offset_hi_s
+    res = sim if sim is not None else simulate_run(run, pb.sim_duration(hi, upto_s), pb.sim_dt_s)
     ts = pb.lead_s + offset_s + pb.t
     st = np.asarray(res.t)
     chans = _sim_channels(res)
@@ -144,15 +162,17 @@ def evaluate(pb: Problem, run, offset_s: float, sim=None) -> Evaluation:
     return Evaluation(out, aux, offset_s)
 
 
-def align(pb: Problem, run, sim=None) -> tuple[float, object]:
-    """Coarse offset in [0, P): maximise the fit of measured to simulated over one drum period (FFT)."""
-    res = sim if sim is not None else simulate_run(run, pb.duration_s, pb.sim_dt_s)
+def align(pb: Problem, run, upto_s: float | None = None) -> float:
+    """Coarse offset in [0, P): best least-squares match of measured to simulated, all offsets at once (FFT)."""
+    upto = float(pb.t[-1] if upto_s is None else upto_s)
+    res = simulate_run(run, pb.sim_duration(1.05 * pb.period_s, upto), pb.sim_dt_s)
     st = np.asarray(res.t)
     grid = pb.lead_s + np.arange(int((st[-1] - pb.lead_s) * pb.rate_hz)) / pb.rate_hz
     n_off = int(pb.period_s * pb.rate_hz)
     sse = np.zeros(n_off)
     chans = _sim_channels(res)
-    for k, m in pb.meas.items():
+    for k, m_all in pb.meas.items():
+        m = m_all[pb.t <= upto]
         s = np.interp(grid, st, chans[k])
         nm = m.size
         if s.size < nm + n_off:
@@ -167,7 +187,11 @@ def align(pb: Problem, run, sim=None) -> tuple[float, object]:
         a, b, c = sse[k0 - 1], sse[k0], sse[k0 + 1]
         den = a - 2 * b + c
         frac = 0.5 * (a - c) / den if den > 0 else 0.0
-    return (k0 + frac) / pb.rate_hz, res
+    return (k0 + frac) / pb.rate_hz
+
+
+LEAD_S = 0.5
+"""Simulated lead-in before the earliest recording start [s]: the start-from-rest transient dies in it."""
 
 
 def revolutions(pb: Problem, offset_s: float) -> np.ndarray:
@@ -218,8 +242,7 @@ def free_params(pb: Problem) -> list[Param]:
     return out
 
 
-def fit(pb: Problem, effects: tuple[str, ...], train: np.ndarray, test: np.ndarray, obs: Observed,
-        max_nfev: int = 60) -> Fit:
+def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30) -> Fit:
     t0 = _time.perf_counter()
     fixed: dict[str, object] = {}
     params: list[Param] = list(free_params(pb))
@@ -233,14 +256,16 @@ def fit(pb: Problem, effects: tuple[str, ...], train: np.ndarray, test: np.ndarr
 
     init_vals = {p.path: p.init for p in params}
     run0 = run_with(init_vals)
+    train, test = pb.train, pb.test
+    t_train = float(pb.t[train][-1])
     # each candidate aligns afresh: an effect may move the response in time (enveloping, lag, speed)
-    off, _ = align(pb, run0)
+    off = align(pb, run0, t_train)
     half = 2.0 / pb.rate_hz + 0.02 * pb.period_s
     off_lo, off_hi = off - half, off + half
     keys = list(pb.meas)
 
-    def residual(vals: dict[str, float], offset: float, mask: np.ndarray, sim=None) -> tuple[np.ndarray, Evaluation]:
-        ev = evaluate(pb, run_with(vals), offset, sim)
+    def residual(vals: dict[str, float], offset: float, mask: np.ndarray, upto=None) -> tuple[np.ndarray, Evaluation]:
+        ev = evaluate(pb, run_with(vals), offset, upto_s=upto, offset_hi_s=off_hi)
         r = np.concatenate([(pb.meas[k][mask] - ev.sim[k][mask]) / pb.scale[k] for k in keys])
         return r, ev
 
@@ -254,7 +279,7 @@ def fit(pb: Problem, effects: tuple[str, ...], train: np.ndarray, test: np.ndarr
     def fun(u):
         vals, offset = unpack(u)
         try:
-            return residual(vals, offset, train)[0]
+            return residual(vals, offset, train, t_train)[0]
         except ValueError:  # a value the run file rejects: push the solver back
             return np.full(int(train.sum()) * len(keys), 1e3)
 
@@ -335,17 +360,14 @@ def metrics_for(pb: Problem, ev: Evaluation, mask: np.ndarray) -> dict:
 
 
 def discover(pb: Problem, progress: Callable[[str], None] | None = None, candidates=None,
-             max_nfev: int = 60) -> dict:
+             max_nfev: int = 30) -> dict:
     say = progress or (lambda m: None)
     t_start = _time.perf_counter()
     obs = pb.observed()
-    off0, _ = align(pb, pb.run)
-    rev = revolutions(pb, off0)
-    train = rev % 2 == 0
-    test = ~train
-    say(f"{pb.path}: baseline (offset {off0:.3f} s, {int(np.unique(rev).size)} revolutions, "
-        f"{pb.rate_hz:.0f} Hz)")
-    base = fit(pb, (), train, test, obs, max_nfev)
+    test = pb.test
+    say(f"{pb.path}: baseline ({pb.t[-1] / pb.period_s:.1f} revolutions at {pb.rate_hz:.0f} Hz, "
+        f"fitted on the first {pb.split_s / pb.period_s:.0f})")
+    base = fit(pb, (), obs, max_nfev)
     sigma = noise_level(pb, base.evaluation, test)
     base_struct = M.structure(base.test_cost, sigma)
     result = {"path": pb.path, "noise_scaled": sigma, "baseline_fit": base, "fits": [], "time_s": 0.0}
@@ -357,7 +379,7 @@ def discover(pb: Problem, progress: Callable[[str], None] | None = None, candida
     fits = []
     for i, e in enumerate(names):
         say(f"{pb.path}: candidate {e} ({i + 1}/{len(names)})")
-        fits.append(fit(pb, (e,), train, test, obs, max_nfev))
+        fits.append(fit(pb, (e,), obs, max_nfev))
 
     def good(f: Fit) -> bool:
         return f.test_cost < (1 - MIN_GAIN) * base.test_cost and f.ic < base.ic
@@ -371,7 +393,7 @@ def discover(pb: Problem, progress: Callable[[str], None] | None = None, candida
         top = [f.effects[0] for f in ranked[:3]]
         for a, b in itertools.combinations(top, 2):
             say(f"{pb.path}: pair {a}+{b}")
-            fits.append(fit(pb, (a, b), train, test, obs, max_nfev))
+            fits.append(fit(pb, (a, b), obs, max_nfev))
         ranked = sorted([f for f in fits if good(f)], key=lambda f: f.ic)
     result["fits"] = fits
     best = ranked[0] if ranked else None

@@ -128,10 +128,11 @@ class DamperModel:
         # a light second-difference penalty keeps table points without data well defined
         D = np.diff(np.eye(N_TABLE), 2, axis=0)
         D = np.hstack([D, np.zeros((D.shape[0], X.shape[1] - N_TABLE))]) * (1e-3 * np.sqrt(len(y)) * np.std(y) / 100)
-        # normal equations: 38 unknowns against thousands of samples, well conditioned by the penalty
-        N = X.T @ X + D.T @ D
+        # normal equations: 38 unknowns against thousands of samples, well conditioned by the penalty.
+        # einsum, not BLAS: a multi-threaded BLAS on a busy 2-core machine is 40x slower here
+        N = np.einsum("ij,ik->jk", X, X) + D.T @ D
         N[np.diag_indices_from(N)] += 1e-9 * np.trace(N) / N.shape[0]
-        self.coef = np.linalg.solve(N, X.T @ y)
+        self.coef = np.linalg.solve(N, np.einsum("ij,i->j", X, y))
         r = y - X @ self.coef
         sse = float(r @ r)
         if with_cov:

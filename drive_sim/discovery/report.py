@@ -24,14 +24,15 @@ def _free(f: Fit) -> dict:
 def file_report(pb: Problem, res: dict) -> dict:
     base: Fit = res["baseline_fit"]
     rev = revolutions(pb, base.offset_s)
-    test = rev % 2 == 1
+    test = pb.test
     out = {
         "path": pb.path, "verdict": res["verdict"], "seconds": res["time_s"],
         "alignment": {"offset_s": base.offset_s, "lead_in_s": pb.lead_s,
                       "drum_phase_deg": math.degrees(((pb.lead_s + base.offset_s) * pb.run.drum.speed_kmh / 3.6
                                                       / pb.run.drum.radius_m) % (2 * math.pi)),
                       "rate_hz": pb.rate_hz, "revolutions": int(np.unique(rev).size),
-                      "held_out": "odd revolutions (fitted on even ones)"},
+                      "fitted_on_s": pb.split_s,
+                      "held_out": f"revolutions after the first {pb.split_s / pb.period_s:.0f} (fitted on those)"},
         "noise_scaled": res["noise_scaled"],
         "baseline": {"rmse": base.test_rmse.get("travel", next(iter(base.test_rmse.values()))),
                      "rmse_by_channel": base.test_rmse, "free_parameters": _free(base),
@@ -207,7 +208,7 @@ def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None
             fd = f["findings"][0]
             params = ", ".join(f"{k} = {v:.4g} ± {fd['uncertainty'][k]:.2g}" for k, v in fd["parameters"].items())
             lines.append(f"**What the simulation got wrong, and why:** {fd['evidence']['meaning']} "
-                         f"(`{fd['effect']}`). Extension fitted on the even revolutions: {params or 'no parameter'}"
+                         f"(`{fd['effect']}`). Extension fitted on the first revolutions: {params or 'no parameter'}"
                          + (f" (assumed {fd['assumed']})" if fd["assumed"] else "") + ". "
                          f"On the held-out revolutions the RMSE falls by {100 * fd['gain']:.0f} % "
                          f"(information criterion {fd['evidence']['delta_ic']:+.0f}); what is left is "

@@ -223,8 +223,9 @@ class Cam(_Model):
 
 
 class Sensor(_Model):
+    """What is known about the recording: its sample rate [Hz] (the default output rate of the CLI)."""
+
     rate_hz: float = Field(default=500.0, gt=0)
-    noise_m: float = Field(default=0.0, ge=0)
 
 
 # --- effects (the discovery's terms, all off unless listed) ----------------------

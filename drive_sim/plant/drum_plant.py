@@ -31,14 +31,13 @@ Two modes:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from drive_sim.inertial_load import InertialLoadConfig, gear_ratio, load_torque_motor_nm
+from drive_sim.inertial_load import InertialLoadConfig, gear_ratio
 from drive_sim.plant import quarter_car as qc
 from drive_sim.plant.config import Effects, RunConfig, load_run
 from drive_sim.plant.params import initial_state, pack
@@ -79,26 +78,43 @@ class DrumThermal(BaseModel):
     """Copper losses per squared motor torque [W/(N·m)²]."""
 
 
-@dataclass
 class _Table:
-    """Steady response over one drum revolution at one speed, cumulative in angle."""
+    """Steady response over one drum revolution at one speed, cumulative in angle.
 
-    theta: np.ndarray
-    energy_J: np.ndarray
-    fx_integral_N_rad: np.ndarray
+    Uniform angle grid, held as Python lists: a step reads it four times, and a
+    plain-float lookup is ten times cheaper than numpy on scalars.
+    """
+
+    def __init__(self, energy_J: np.ndarray, fx_integral_N_rad: np.ndarray):
+        self.energy = energy_J.tolist()
+        self.fx = fx_integral_N_rad.tolist()
+        self.d_theta = 2 * math.pi / (len(self.energy) - 1)
 
     def energy_between(self, a: float, b: float) -> float:
-        return self._between(self.energy_J, a, b)
+        return self._at(self.energy, b) - self._at(self.energy, a)
 
     def fx_between(self, a: float, b: float) -> float:
-        return self._between(self.fx_integral_N_rad, a, b)
+        return self._at(self.fx, b) - self._at(self.fx, a)
 
-    def _between(self, cum: np.ndarray, a: float, b: float) -> float:
-        """∫ over the drum angle [a, b] (b ≥ a, any number of revolutions) from the cumulative table."""
-        def at(x):
-            whole, part = divmod(x, 2 * math.pi)
-            return whole * cum[-1] + np.interp(part, self.theta, cum)
-        return float(at(b) - at(a))
+    def _at(self, cum: list[float], x: float) -> float:
+        """∫ from angle 0 to x (any number of revolutions) of the tabulated quantity."""
+        whole, part = divmod(x, 2 * math.pi)
+        pos = part / self.d_theta
+        i = min(int(pos), len(cum) - 2)
+        frac = pos - i
+        return whole * cum[-1] + cum[i] + frac * (cum[i + 1] - cum[i])
+
+
+def inertial_torque_nm(alpha: float, omega: float, c: InertialLoadConfig) -> float:
+    """`drive_sim.inertial_load.load_torque_motor_nm` for plain floats [N·m at the motor].
+
+    Same equation, (J_d·α + b·ω + T_c·sign ω)/n + J_m·n·α; that one is vectorised
+    and costs ~10 µs per scalar call, which a 10 ms plant step cannot afford.
+    """
+    n = gear_ratio(c.pole_pairs)
+    sign = (omega > 0) - (omega < 0)
+    at_drum = c.drum_inertia_kgm2 * alpha + c.viscous_nm_per_rad_s * omega + c.coulomb_nm * sign
+    return at_drum / n + c.motor_inertia_kgm2 * n * alpha
 
 
 class DrumPlant:
@@ -166,7 +182,7 @@ class DrumPlant:
             theta_c = np.append(theta, 2 * math.pi)
             e_rev = energy[-1] + (energy[-1] - energy[-2]) * (2 * math.pi - theta[-1]) / (theta[-1] - theta[-2])
             f_rev = fx_int[-1] + fx[-1] * (2 * math.pi - theta[-1])
-            self._tables[key] = _Table(grid, np.interp(grid, theta_c, np.append(energy, e_rev)),
+            self._tables[key] = _Table(np.interp(grid, theta_c, np.append(energy, e_rev)),
                                        np.interp(grid, theta_c, np.append(fx_int, f_rev)))
         return self._tables[key]
 
@@ -228,12 +244,12 @@ class DrumPlant:
         self.damper_power_W = energy / dt if dt_ns else 0.0
         self.tire_fx_N = fx if drum_hz != 0.0 else 0.0
         n = gear_ratio(self.mechanics.pole_pairs)
-        torque = float(load_torque_motor_nm(alpha, 2 * math.pi * drum_hz, self.mechanics))
+        torque = inertial_torque_nm(alpha, 2 * math.pi * drum_hz, self.mechanics)
         road = math.copysign(self.tire_fx_N * self.run.drum.radius_m / n, drum_hz or 1.0)
         lag = 1.0 - math.exp(-dt / self.road_torque_tau_s) if self.road_torque_tau_s > 0 else 1.0
         self.road_torque_nm += lag * (road - self.road_torque_nm)
         torque += self.road_torque_nm
         self._heat(dt, self.damper_power_W, torque, relays)
         temps = (self.oil_c, self.body_c, self.thermal.ambient_c, self.motor_c)
-        readings = tuple(None if i in self.broken else float(temps[i]) for i in range(4))
+        readings = temps if not self.broken else tuple(None if i in self.broken else temps[i] for i in range(4))
         return PlantState(t_ns, drum_hz, self.angle_rad / (2 * math.pi), torque, readings)

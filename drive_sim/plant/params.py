@@ -11,7 +11,7 @@ import numpy as np
 
 from drive_sim.plant import quarter_car as qc
 from drive_sim.plant.config import Effects, RunConfig, TableDamper, TableSpring
-from drive_sim.plant.rigs import FORM_EXACT, FORM_LEVER, pack_geometry
+from drive_sim.plant.rigs import FORM_EXACT, FORM_LEVER, pack_geometry, rig_jacobian
 from drive_sim.plant.road import pack_cams
 from drive_sim.plant.spring import interp_linear_extrap
 from drive_sim.plant.tire import TIRE_AREA, TIRE_POINT, TIRE_VOLUME, ray_angles, tire_area
@@ -159,8 +159,6 @@ def pack(run: RunConfig, effects: Effects | None = None, speed_kmh: float | None
 def initial_state(packed: Packed, x1: float = 0.0, v1: float = 0.0, x2: float = 0.0,
                   v2: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """(y, jprev): the state vector at (x1, v1, x2, v2) and the lever ratios there."""
-    from drive_sim.plant.rigs import rig_jacobian
-
     y = np.zeros(qc.Y_SIZE)
     y[qc.Y_X1], y[qc.Y_V1], y[qc.Y_X2], y[qc.Y_V2] = x1, v1, x2, v2
     y[qc.Y_TEMP] = packed.p[qc.P_FADE_T0]

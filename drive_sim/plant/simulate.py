@@ -127,8 +127,11 @@ class _Writer:
         path.parent.mkdir(parents=True, exist_ok=True)
         self._parquet = None
         if path.suffix == ".parquet":
-            import pyarrow as pa  # optional; ImportError tells the user to use .csv
-            import pyarrow.parquet as pq
+            try:
+                import pyarrow as pa
+                import pyarrow.parquet as pq
+            except ImportError:
+                raise ValueError(f"{path}: writing Parquet needs pyarrow (not installed); use .csv") from None
             self._pa = pa
             self._parquet = pq.ParquetWriter(str(path), pa.schema([(c, pa.float64()) for c in COLUMNS]))
         else:

@@ -20,7 +20,7 @@ MY_ID = 1
 
 def oracle(frame: bytes, bus_mode: bool) -> tuple[str, int | None]:
     """('silent', None) | ('exception', code) | ('ok', reply length)."""
-    if len(frame) < 4 or rtu.crc16(frame[:-2]) != int.from_bytes(frame[-2:], "little"):
+    if not 4 <= len(frame) <= 256 or rtu.crc16(frame[:-2]) != int.from_bytes(frame[-2:], "little"):
         return "silent", None
     sid, pdu = frame[0], frame[1:-2]
     fc = pdu[0]
@@ -73,22 +73,23 @@ values = st.one_of(st.integers(0, 0xFFFF), st.sampled_from([0, 1, 2, 3, 0x081, 0
 
 @st.composite
 def frames(draw) -> bytes:
-    sid = draw(st.one_of(st.just(MY_ID), st.just(0), st.integers(0, 255)))
+    sid = draw(st.one_of(st.just(MY_ID), st.sampled_from([0, 2, 247, 248, 255]), st.integers(0, 255)))
     fc = draw(st.one_of(st.sampled_from([3, 4, 6, 16]), st.integers(0, 255)))
     addr = draw(addresses)
     if fc in (3, 4):
-        body = addr.to_bytes(2, "big") + draw(st.one_of(st.integers(0, 6), st.integers(0, 0xFFFF))).to_bytes(2, "big")
+        body = addr.to_bytes(2, "big") + draw(st.one_of(st.sampled_from([0, 1, 2, 3, 4, 125, 126, 0xFFFF]), st.integers(0, 0xFFFF))).to_bytes(2, "big")
     elif fc == 6:
         body = addr.to_bytes(2, "big") + draw(values).to_bytes(2, "big")
     elif fc == 16:
         vals = draw(st.lists(values, min_size=0, max_size=4))
-        count = draw(st.one_of(st.just(len(vals)), st.integers(0, 130)))
+        count = draw(st.one_of(st.just(len(vals)), st.sampled_from([0, 123, 124]), st.integers(0, 130)))
         nbytes = draw(st.one_of(st.just(2 * len(vals)), st.integers(0, 255)))
         body = addr.to_bytes(2, "big") + count.to_bytes(2, "big") + bytes([nbytes]) + b"".join(
             v.to_bytes(2, "big") for v in vals)
     else:
         body = draw(st.binary(max_size=8))
-    body = draw(st.one_of(st.just(body), st.binary(max_size=6).map(lambda extra: body[: len(extra)] + extra)))
+    if draw(st.integers(0, 4)) == 0:  # a wrong length now and then
+        body = draw(st.binary(max_size=6).map(lambda extra: body[: len(extra)] + extra))
     frame = rtu.with_crc(bytes([sid, fc]) + body)
     if draw(st.integers(0, 9)) == 0:  # a damaged CRC now and then
         frame = frame[:-1] + bytes([frame[-1] ^ draw(st.integers(1, 255))])

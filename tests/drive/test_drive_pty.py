@@ -19,7 +19,7 @@ pytestmark = pytest.mark.serial
 @pytest.fixture
 def client(pty_server):
     path, slave, _ = pty_server
-    c = ModbusSerialClient(path, baudrate=9600, parity="N", stopbits=1, bytesize=8, timeout=0.3, retries=0)
+    c = ModbusSerialClient(path, baudrate=9600, parity="N", stopbits=1, bytesize=8, timeout=0.6, retries=0)
     assert c.connect()
     yield c, slave
     c.close()

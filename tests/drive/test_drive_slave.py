@@ -93,7 +93,9 @@ def test_silence_for_other_ids_bad_crc_short_and_malformed(slave, reg):
     assert slave.handle_frame(req[:-1] + bytes([req[-1] ^ 1]), 0) is None
     assert slave.handle_frame(req[:3], 0) is None
     assert slave.handle_frame(rtu.with_crc(req[:-2] + b"\x00"), 0) is None   # 9-byte FC3: framing error
+    assert slave.handle_frame(rtu.write_multiple_request(1, reg("setpoint_hz"), [1] * 124), 0) is None  # 257 bytes
     assert slave.stats["other_id"] == 4 and slave.stats["bad_crc"] == 1 and slave.stats["framing"] == 1
+    assert slave.stats["too_long"] == 1
 
 
 def test_unknown_function_and_bad_quantity(slave, reg):

@@ -6,8 +6,12 @@ has no write path at all. After each attempt the PLC must be untouched.
 """
 from __future__ import annotations
 
+import argparse
 import asyncio
 import json
+import shutil
+import ssl
+import subprocess
 
 import aiohttp
 import pytest
@@ -279,3 +283,29 @@ def test_logout_closes_the_open_websocket(make_hmi):
             assert ws.closed or m.type in (aiohttp.WSMsgType.CLOSE, aiohttp.WSMsgType.CLOSED)
             assert not hmi.sockets
     run(go())
+
+
+@pytest.mark.skipif(shutil.which("openssl") is None, reason="openssl is not installed to make a test certificate")
+def test_tls_serves_https_with_a_secure_cookie(make_hmi, tmp_path):
+    from hmi.background import BackgroundServer
+    from hmi.server import _ssl_context, make_app
+
+    cert, key = tmp_path / "c.pem", tmp_path / "k.pem"
+    subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "1", "-subj", "/CN=127.0.0.1",
+                    "-keyout", str(key), "-out", str(cert)], check=True, capture_output=True)
+    ctx = _ssl_context(argparse.Namespace(tls_cert=str(cert), tls_key=str(key)))
+    hmi = make_hmi()
+    hmi.tls = True
+
+    async def go(url):
+        client_ctx = ssl.create_default_context(cafile=str(cert))
+        client_ctx.check_hostname = False
+        async with aiohttp.ClientSession() as s:
+            r = await s.post(url + "/login", json={"user": OPERATOR[0], "password": OPERATOR[1]},
+                             headers={"Origin": url}, ssl=client_ctx)
+            assert r.status == 200 and "Secure" in r.headers["Set-Cookie"]
+            with pytest.raises(aiohttp.ClientError):
+                await s.get(url.replace("https", "http") + "/")    # no plain HTTP on the TLS port
+    with BackgroundServer(make_app(hmi), ssl_context=ctx) as url:
+        assert url.startswith("https://")
+        asyncio.run(go(url))

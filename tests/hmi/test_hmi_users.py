@@ -91,3 +91,15 @@ def test_login_limiter_window():
     assert lim.retry_after_s("10.0.0.2", "lisa") == 0
     clock.t = 11 * NS_PER_S
     assert lim.retry_after_s("10.0.0.1", "olle") == 0
+
+
+def test_shipped_hmi_config_fits_the_program_tag_table():
+    from hmi.hmi_config import DEFAULT_PATH
+    from networks.program import tags_path
+    from plc.tags import TagTable
+
+    table = TagTable.load(tags_path())
+    cfg = load_hmi_config(DEFAULT_PATH, set(table.tags))
+    assert {a.id for a in cfg.alarms} >= {"comm_fault", "temperature_stop", "count_limit", "drive_fault"}
+    assert all(table[b].type == "Bool" and table[b].access == "read-write" for b in cfg.buttons)
+    assert len(cfg.trends.temperatures) == 4

@@ -64,3 +64,12 @@ def test_broken_wire_reads_none_and_time_must_not_go_back():
     assert state.thermocouples_c[1] is None and state.thermocouples_c[0] is not None
     with pytest.raises(ValueError):
         plant.step(5 * MS, 16.1, Relays())
+
+
+def test_scalar_inertial_torque_is_the_inertial_load_equation():
+    from drive_sim.inertial_load import InertialLoadConfig, load_torque_motor_nm
+    from drive_sim.plant.drum_plant import inertial_torque_nm
+
+    c = InertialLoadConfig()
+    for alpha, omega in ((0.0, 0.0), (3.0, 6.28), (-2.0, 1.0), (1.0, -4.0)):
+        assert inertial_torque_nm(alpha, omega, c) == pytest.approx(float(load_torque_motor_nm(alpha, omega, c)))

@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from drive_sim.plant import simulate
@@ -92,3 +94,17 @@ def test_convergence_halving_the_step_changes_peak_travel_below_one_percent(qc_r
         (c1, r1), (c2, r2) = peaks
         assert abs(c1 - c2) / abs(c2) < 0.01, effects
         assert abs(r1 - r2) / abs(r2) < 0.01, effects
+
+
+@settings(max_examples=12, deadline=None)
+@given(m1=st.floats(5, 200), m2=st.floats(1, 30), k1=st.floats(5e3, 2e5), cc=st.floats(50, 3000),
+       cr=st.floats(50, 3000), k2=st.floats(5e4, 5e5), c2=st.floats(0, 500), x1=st.floats(-0.02, 0.02))
+def test_energy_balance_holds_for_any_quarter_car(flat_run, m1, m2, k1, cc, cr, k2, c2, x1):
+    run = flat_run.with_values({"rig.m1_kg": m1, "rig.m2_kg": m2, "rig.spring.k_N_per_m": k1,
+                                "rig.damper.c_compression_Ns_per_m": cc, "rig.damper.c_rebound_Ns_per_m": cr,
+                                "rig.tire.k_N_per_m": k2, "rig.tire.c_Ns_per_m": c2})
+    res = simulate(run, 0.2, initial=(x1, 0.0, 0.0, 0.0))
+    energy = (0.5 * m1 * res.sprung_velocity ** 2 + 0.5 * m2 * res.unsprung_velocity ** 2
+              + 0.5 * k1 * res.travel ** 2 + 0.5 * k2 * res.unsprung ** 2)
+    balance = energy + res.energy_damper + res.energy_tire
+    assert np.abs(balance - energy[0]).max() <= 1e-6 * energy[0] + 1e-12

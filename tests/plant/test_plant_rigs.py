@@ -81,3 +81,31 @@ def test_virtual_work_conserves_energy_in_the_exact_form(name):
               + 0.5 * 30000.0 * res.travel ** 2 + 0.5 * p["k2"] * res.unsprung ** 2)
     assert np.ptp(energy) < 1e-4 * energy[0]
     assert np.abs(res.travel).max() > 1e-3
+
+
+def test_front_fork_kinematics_by_hand():
+    code, g = _geometry("front_fork")
+    gamma0 = np.radians(20.0)
+    # Wheel up by h with the beam still: the fork shortens along its axis by h/cos γ0.
+    u, xw, shift = rig_geometry(code, g, 0.0, 0.01)
+    assert u == pytest.approx(0.01 / np.cos(gamma0), rel=1e-12)
+    assert xw == pytest.approx(-0.01 * np.tan(gamma0), rel=1e-12)
+    assert shift == 0.0
+    # Beam up by a small arc: eq. 1.25's shift is −(l1 + l2)·sin(Δα).
+    _, _, shift = rig_geometry(code, g, 0.006, 0.0)
+    assert shift == pytest.approx(-(0.8 + 0.6) * np.sin(0.006 / 0.6), rel=1e-12)
+
+
+def test_swingarm_kinematics_by_hand():
+    code, g = _geometry("swingarm")
+    a, b, c, s = (np.array(p) for p in ([0.90, 0.00], [1.10, -0.06], [1.50, -0.10], [1.05, 0.26]))
+    x2 = 0.02
+    # Frame still: the swingarm turns about a by β so that c rises by x2.
+    rc = c - a
+    beta = np.arcsin((rc[1] + x2) / np.hypot(*rc)) - np.arctan2(rc[1], rc[0])
+    rot = np.array([[np.cos(beta), -np.sin(beta)], [np.sin(beta), np.cos(beta)]])
+    b_new = a + rot @ (b - a)
+    expected = np.hypot(*(s - b)) - np.hypot(*(s - b_new))
+    u, xw, _ = rig_geometry(code, g, 0.0, x2)
+    assert u == pytest.approx(expected, rel=1e-12)
+    assert xw == pytest.approx((a + rot @ rc)[0] - c[0], rel=1e-12)

@@ -46,3 +46,14 @@ def test_bad_arguments_are_refused(qc_run):
         simulate(qc_run, 0.0)
     with pytest.raises(ValueError):
         simulate(qc_run, 1.0, dt_s=1e-12)
+
+
+def test_parquet_streams_when_pyarrow_is_there_else_says_so(qc_run, tmp_path):
+    try:
+        import pyarrow.parquet as pq
+    except ImportError:
+        with pytest.raises(ValueError, match="pyarrow"):
+            simulate(qc_run, 0.1, out=tmp_path / "run.parquet")
+        return
+    simulate(qc_run, 0.1, out=tmp_path / "run.parquet")
+    assert pq.read_table(tmp_path / "run.parquet").num_rows == 1000

@@ -99,6 +99,28 @@ def test_ctud(steps, pv):
         assert c.CV == cv and c.QU == (cv >= pv) and c.QD == (cv <= 0)
 
 
+@SETTINGS
+@given(counter_types, st.lists(st.tuples(st.booleans(), st.booleans()), max_size=80), st.integers(0, 20))
+def test_ctd_counts_falling_to_its_minimum_and_loads_pv(type_name, steps, pv):
+    lo, _ = LIMITS[type_name]
+    c, prev, expected = CTD(type_name), False, 0
+    for cd, load in steps:
+        c(S, CD=cd, LD=load, PV=pv)
+        expected = pv if load else max(lo, expected - (cd and not prev))
+        prev = cd
+        assert c.CV == expected and c.Q == (expected <= 0)
+
+
+@SETTINGS
+@given(st.lists(st.tuples(st.booleans(), st.booleans()), max_size=40))
+def test_flip_flops_hold_between_commands(steps):
+    sr, rs, state_sr, state_rs = SR(), RS(), False, False
+    for set_, reset in steps:
+        state_sr = False if reset else True if set_ else state_sr
+        state_rs = True if set_ else False if reset else state_rs
+        assert sr(S, S=set_, R1=reset) is state_sr and rs(S, R=reset, S1=set_) is state_rs
+
+
 def test_ctd_loads_and_counts_down():
     c = CTD()
     c(S, CD=False, LD=True, PV=2)

@@ -65,8 +65,16 @@ class Reply(Network):
             s["Fan"] = s["Speed_Set"] > 10
 
 
+class TimeError(Network):
+    number = 1
+    title = "OB80: count time errors"
+
+    def run(self, s):
+        s["Kept"] = s["Kept"] + 1
+
+
 def program(step=1, after=0):
-    return Program([Lamp(), Counting(step, after), Reply()])
+    return Program([Lamp(), Counting(step, after), Reply()], time_error=TimeError())
 
 
 class SlowIO(MemoryIO):
@@ -118,6 +126,8 @@ def test_trace_lines_and_per_network_reads_and_writes(tags, tmp_path):
     assert scans[20]["modifies"] == [["Kept", 11]] and scans[20]["changed"]["Kept"] == 11
     errors = [r["scan"] for r in scans if any(e["kind"] == "time_error" for e in r.get("events", []))]
     assert errors == [31] and scans[31]["t_ns"] == 201 * MS
+    ob80 = next(e for e in scans[30]["events"] if e["kind"] == "time_error")
+    assert ob80["networks"] == [{"n": "OB80.1", "r": {"Kept": 11}, "w": {"Kept": 12}}]
     ext = [x for r in scans for n in r["networks"] for x in n.get("x", [])]
     assert ext and ext[0] == ["mb", {"data": [4, 3], "raw": {"$bytes": "0103"}}]
     assert scans[6]["changed"]["Start"] is True and "inputs" in scans[6]
@@ -160,6 +170,7 @@ def test_each_scan_is_on_disk_when_it_ends_and_a_torn_line_is_dropped(tags, tmp_
     for n in range(1, 4):
         cpu.scan()
         assert len(path.read_text().splitlines()) == 2 + n      # header, startup, n scans
+    cpu.close()
     text = path.read_text()
     path.write_text(text[: len(text) - 25])                     # killed mid-write
     header, records = read_trace(path)
@@ -176,7 +187,7 @@ def test_replay_never_polls(tags, tmp_path):
             s.external("never", lambda: pytest.fail("replay polled"))
             super().run(s)
 
-    report = replay(path, lambda: Program([Lamp(), Counting(), NoPoll()]), tags)
+    report = replay(path, lambda: Program([Lamp(), Counting(), NoPoll()], time_error=TimeError()), tags)
     assert report.identical
 
 
@@ -229,3 +240,15 @@ def test_stop_and_restart_replay(tags, tmp_path):
     _, records = read_trace(path)
     assert [r["kind"] for r in records].count("startup") == 2
     assert replay(path, program, tags).identical
+
+
+def test_replay_compares_the_time_error_block(tags, tmp_path):
+    path = tmp_path / "run.jsonl"
+    record(tags, path)
+
+    class OtherTimeError(TimeError):
+        def run(self, s):
+            s["Kept"] = s["Kept"] + 2
+
+    report = replay(path, lambda: Program([Lamp(), Counting(), Reply()], time_error=OtherTimeError()), tags)
+    assert (report.difference.scan, report.difference.network) == (31, "OB80.1")

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import pytest
 from hypothesis import given, settings, strategies as st
 
 from drive_sim.profile import Role
@@ -23,7 +24,7 @@ LINE = LineSettings(9600)
 LONGEST_TX_NS = LINE.transaction_ns(8, 9)  # a two-register read: the longest the cycle does
 STOP_BOUND_SCANS = 4
 STOP_BOUND_NS = STOP_BOUND_SCANS * CYCLE_NS + 2 * LONGEST_TX_NS + CYCLE_NS
-"""4 scans + 2 transactions + one cycle of phase: 4*20 + 2*26 + 20 = 152 ms at 9600 Bd and 20 ms cycles."""
+"""4 scans + 2 transactions + one cycle of phase: 4*20 + 2*25 + 20 = 150 ms at 9600 Bd and 20 ms cycles."""
 NO_RESPONSE_NS = 3 * (1_000_000_000 + 8 * LINE.char_ns)
 """(RETRIES + 1) x RESP_TO plus the request on the wire: when 16#80C8 comes at the latest."""
 
@@ -252,3 +253,35 @@ def test_stop_latency_is_within_the_bound(h, tags):
         h.press(s, "Start_Button")
     assert worst <= STOP_BOUND_NS
     print(f"worst stop latency {worst / 1e6:.1f} ms (bound {STOP_BOUND_NS / 1e6:.0f} ms)")
+
+
+def test_temperature_interlock_arms_stops_and_refuses_a_start(h, tags):
+    """(2) deterministic: armed at lower + 1 °C; out of range stops the drive; a start is refused meanwhile."""
+    s, wire = instrumented(h, tags, h.program((25, 500)))
+    cpu, plant = s.cpu, s.plant
+    cpu.queue_write("TC1_Lower", 25.0)
+    cpu.queue_write("TC1_Upper", 60.0)
+    cpu.queue_write("TC1_Active", True)
+    plant.override_c[0] = 25.5
+    h.start_program(s)
+    s.run_for(1)
+    assert s.drive.running and not cpu.read("TC1_Interval")  # not armed below lower + 1 °C
+    plant.override_c[0] = 26.0
+    s.run_for(0.2)
+    assert cpu.read("TC1_Interval")
+    plant.override_c[0] = 61.0
+    s.run_for(0.5)
+    assert not s.drive.running and s.observer.stops[-1]["reason"] == "temperature"
+    runs = len(wire.runs)
+    h.press(s, "Start_Button")
+    s.run_for(1)
+    assert cpu.read("Start_Refused") and not cpu.read("Program_Active") and len(wire.runs) == runs
+    plant.override_c[0] = 40.0
+    s.run_for(0.1)  # the PLC sees the new reading at its next input-image read
+    h.press(s, "Start_Button")
+    s.run_for(1)
+    assert s.drive.running
+    plant.broken.add(0)
+    s.run_for(0.5)
+    assert not s.drive.running and s.observer.stops[-1]["reason"] == "thermocouple fault"
+    assert cpu.read("TC1_Fault") and cpu.read("TC1_C") == pytest.approx(3276.7)  # a Real tag
