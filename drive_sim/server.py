@@ -24,6 +24,7 @@ byte by byte through anything it cannot parse (so t1.5/t3.5 cannot be enforced,
 and an unknown function code is skipped instead of answered with 01), and it
 writes each reply as soon as it is computed, with no hook for the t3.5 wait or
 character pacing. pymodbus still decodes and encodes every PDU (`drive_sim.slave`).
+`drive_sim.pymodbus_engine` is the opt-in alternative built on pymodbus's server.
 """
 from __future__ import annotations
 
@@ -59,11 +60,12 @@ def write_paced(fd: int, data: bytes, char_ns: int, start_ns: int, clock: Clock)
     """
     for i in range(len(data)):
         sleep_until(start_ns + (i + 1) * char_ns, clock)
-        _write_all(fd, data[i:i + 1])
+        write_all(fd, data[i:i + 1])
     return start_ns + len(data) * char_ns
 
 
-def _write_all(fd: int, data: bytes) -> None:
+def write_all(fd: int, data: bytes) -> None:
+    """Write all of `data` to the non-blocking `fd`, waiting while it is full."""
     view = memoryview(data)
     while view:
         try:
@@ -112,6 +114,31 @@ class FrameAssembler:
         return out
 
 
+class ModelTicker:
+    """Steps the drive and its load in real time: every `tick_ns`, and to the moment of each request.
+
+    After a stall (a long reply, a busy machine) the next tick is one `tick_ns` from
+    now: the model catches up in one `advance_to`, not in a burst of ticks.
+    """
+
+    def __init__(self, model: DrivePlant | None, clock: Clock, tick_ns: int = 10_000_000) -> None:
+        self.model, self.clock, self.tick_ns = model, clock, tick_ns
+        self.next_ns = clock()
+
+    def poll(self) -> None:
+        """Step the model if its tick is due."""
+        if self.model is not None and (now := self.clock()) >= self.next_ns:
+            self.model.advance_to(now)
+            self.next_ns += self.tick_ns
+            if self.next_ns < self.clock():
+                self.next_ns = self.clock() + self.tick_ns
+
+    def advance_to(self, t_ns: int) -> None:
+        """Bring the model to `t_ns` (a request's moment) unless it is already past it."""
+        if self.model is not None:
+            self.model.advance_to(max(t_ns, self.model.t_ns))
+
+
 class RtuServer:
     """Serves `slave` on the file descriptor `fd` (pty master, serial port or TCP socket)."""
 
@@ -129,6 +156,7 @@ class RtuServer:
     ) -> None:
         self.fd, self.slave, self.line, self.model = fd, slave, line, model
         self.clock, self.tick_ns, self.verbose = clock, tick_ns, verbose
+        self.ticker = ModelTicker(model, clock, tick_ns)
         self.assembler = FrameAssembler(line, t15_slack_ns)
         self.stats: Counter[str] = Counter()
         self.cpu_ns = 0
@@ -140,9 +168,8 @@ class RtuServer:
         """Serve until `stop` is set or the peer hangs up (socket closed)."""
         stop = stop or threading.Event()
         rx = self.assembler
-        next_tick = self.clock()
         while not stop.is_set():
-            deadlines = [next_tick] + [d for d in (rx.deadline(),) if d is not None]
+            deadlines = [self.ticker.next_ns] + [d for d in (rx.deadline(),) if d is not None]
             if self._pending:
                 deadlines.append(self._pending[0][0])
             timeout = max(0, min(deadlines) - self.clock()) / 1e9
@@ -167,16 +194,11 @@ class RtuServer:
                     self._on_frame(frame, rx.last_ns)
             if self._pending and self.clock() >= self._pending[0][0]:
                 self._send(*heapq.heappop(self._pending))
-            if self.model is not None and self.clock() >= next_tick:
-                self.model.advance_to(self.clock())
-                next_tick += self.tick_ns
-                if next_tick < self.clock():  # fell behind (e.g. a long reply): no catch-up burst
-                    next_tick = self.clock() + self.tick_ns
+            self.ticker.poll()
 
     def _on_frame(self, frame: bytes, end_ns: int) -> None:
         cpu0 = time.process_time_ns()
-        if self.model is not None:
-            self.model.advance_to(max(end_ns, self.model.t_ns))
+        self.ticker.advance_to(end_ns)
         reply = self.slave.handle_frame(frame, end_ns)
         self.stats["frames"] += 1
         if self.verbose:

@@ -112,7 +112,8 @@ class Observer:
         count = cpu.read("HSC1_Count")
         now_s = session.elapsed_s
         if key != self._step_key and key[0] > 0 and active:
-            self._close(session, count, now_s)
+            if self.steps:
+                self._update(session, count, now_s, True)
             wanted = session.program.steps[key[0] - 1].speed_kmh
             self.steps.append(StepRecord(key[0], key[1], wanted, round(cpu.read("Speed_Wanted_kmh"), 4),
                                          count, now_s))
@@ -120,7 +121,7 @@ class Observer:
             session.progress(f"step {key[0]} (pass {key[1]}): {wanted:g} km/h "
                              f"(preset {cpu.read('Active_Preset')}: {self.steps[-1].speed_kmh_programmed:.3f} km/h)")
         elif self.steps:
-            self._update(session, count, now_s)
+            self._update(session, count, now_s, active)
         n = cpu.read("Stop_Count")
         if n != self._stop_count:
             self._stop_count = n
@@ -129,16 +130,17 @@ class Observer:
                                "rotations": cpu.read("Rotations_Since_Reset")})
             session.progress(f"stop: {reason} at {now_s:.1f} s")
 
-    def _update(self, session: "Session", count: int, now_s: float) -> None:
+    def _update(self, session: "Session", count: int, now_s: float, active: bool) -> None:
+        """Follow the step while it runs; once stopped, keep what it had reached (not the coast-down)."""
         last = self.steps[-1]
-        if not last.end_s or session.cpu.read("Program_Active"):
+        if active or not last.end_s:
             last.rotations = count - last.start_count
-            last.speed_kmh_reached = round(session.io.state.drum_hz * KMH_PER_DRUM_HZ, 4)
+            if session.drive_plant is not None:
+                reached = session.io.state.drum_hz * KMH_PER_DRUM_HZ
+            else:  # a real drive: what the PLC computes from the drive's actual frequency
+                reached = session.cpu.read("Speed_Actual_kmh")
+            last.speed_kmh_reached = round(reached, 4)
             last.end_s = now_s
-
-    def _close(self, session: "Session", count: int, now_s: float) -> None:
-        if self.steps:
-            self._update(session, count, now_s)
 
 
 @dataclass
@@ -363,9 +365,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def estimate_duration_s(program: TestProgram, accel_s_per_50hz: float) -> float:
     """PLC time the program needs at its speeds, plus ramps and margin [s]."""
-    from networks.test_program import supply_hz_for
-
-    run = sum(s.rotations / (supply_hz_for(s.speed_kmh) / 16.1) for s in program.steps) * program.cycles
+    run = sum(s.rotations / (s.speed_kmh / KMH_PER_DRUM_HZ) for s in program.steps) * program.cycles
     limit_scale = program.count_limit / max(program.total_rotations, 1)
     return run * max(limit_scale, 1.0) + 2 * accel_s_per_50hz * (program.cycles * len(program.steps) + 2) + 10
 

@@ -41,6 +41,7 @@ class WriteDone(Network):
 
     def __init__(self, drive: DriveMap) -> None:
         self.has_fault_reset = drive.fault_reset is not None
+        self.presets = drive.presets
 
     def run(self, s) -> None:
         if s["Bus_Owner"] == WRITING and s["MB_DONE"]:
@@ -51,7 +52,9 @@ class WriteDone(Network):
                 s["Req_Fault_Reset"] = True  # initialising also clears a drive fault (e.g. comm loss)
             elif kind > PRESET_BASE:
                 k = kind - PRESET_BASE
-                s[f"Preset{k}_Hz"] = s[f"Preset{k}_Hz_New"]
+                field = self.presets[k - 1].field
+                # The current value is what the drive now holds: the new one at the register's resolution.
+                s[f"Preset{k}_Hz"] = field.decode(field.encode(s[f"Preset{k}_Hz_New"]))
 
 
 class WriteFailed(Network):

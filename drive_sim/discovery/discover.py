@@ -56,11 +56,20 @@ the noise for these rigs (the tire mode is ~35 Hz) and halves the cost of each c
 SIM_OUTPUT_HZ = 2500.0
 
 
+CONTACT_DT_S = 1e-4
+"""Step when the tire contact is nonlinear (area/volume tire, wheel lift): contact events need the plant's default."""
+
+
 def simulate_run(run, duration_s: float, dt_s: float | None = None):
     """The plant's one simulation path, imported late (numba compile on first use)."""
     from drive_sim.plant.simulate import simulate
 
-    return simulate(run, duration_s, dt_s=dt_s or SIM_DT_S, output_rate_hz=SIM_OUTPUT_HZ)
+    if dt_s is None:
+        eff = run.effects
+        nonlinear = (run.rig.tire.model != "point" or run.rig.tire.lift or eff.tire_enveloping is not None
+                     or eff.wheel_lift is not None)
+        dt_s = CONTACT_DT_S if nonlinear else SIM_DT_S
+    return simulate(run, duration_s, dt_s=dt_s, output_rate_hz=SIM_OUTPUT_HZ)
 
 
 @dataclass
@@ -103,7 +112,26 @@ class Problem:
         if dc is None:
             dc = float(np.max(np.abs(rig.damper.force_N)) / max(np.max(np.abs(rig.damper.velocity_m_per_s)), 1e-3))
         return Observed(tmax, tmin, rig.tire.c_Ns_per_m, rig.tire.k_N_per_m, sk, max(dc, 1.0),
-                        rig.static_tire_load_N())
+                        rig.static_tire_load_N(), speed_factor(self))
+
+
+def speed_factor(pb: "Problem") -> float:
+    """Drum speed over nominal from the recording's own periodicity (autocorrelation near k·P)."""
+    k = max(1, int(pb.t[-1] // pb.period_s) - 1)
+    best = 1.0
+    score = -np.inf
+    n = pb.t.size
+    for key, m in pb.meas.items():
+        x = m - m.mean()
+        for lag_s in (pb.period_s * k * f for f in np.linspace(0.9, 1.1, 401)):
+            lag = int(round(lag_s * pb.rate_hz))
+            if lag >= n - 10:
+                continue
+            c = float(np.dot(x[:-lag], x[lag:]) / (np.sqrt(np.dot(x[:-lag], x[:-lag]) * np.dot(x[lag:], x[lag:])) or 1.0))
+            if c > score:
+                score, best = c, pb.period_s * k / (lag / pb.rate_hz)
+        break  # the first channel (travel when present) is enough
+    return float(best)
 
 
 def make_problem(rec: Recording, run, sim_dt_s: float | None = None) -> Problem:
@@ -190,7 +218,7 @@ def align(pb: Problem, run, upto_s: float | None = None) -> float:
     return (k0 + frac) / pb.rate_hz
 
 
-LEAD_S = 0.5
+LEAD_S = 1.0
 """Simulated lead-in before the earliest recording start [s]: the start-from-rest transient dies in it."""
 
 
@@ -246,13 +274,19 @@ def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30
     t0 = _time.perf_counter()
     fixed: dict[str, object] = {}
     params: list[Param] = list(free_params(pb))
+    expanders = []
     for e in effects:
         f, ps = LIBRARY[e].space(obs)
         fixed.update(f)
         params += list(ps)
+        if LIBRARY[e].expand is not None:
+            expanders.append(LIBRARY[e].expand)
 
     def run_with(vals: dict[str, float]):
-        return pb.run.with_values({**fixed, **vals}) if (fixed or vals) else pb.run
+        vals = {**fixed, **vals}
+        for ex in expanders:
+            vals = ex(vals, pb.run)
+        return pb.run.with_values(vals) if vals else pb.run
 
     init_vals = {p.path: p.init for p in params}
     run0 = run_with(init_vals)
@@ -260,7 +294,7 @@ def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30
     t_train = float(pb.t[train][-1])
     # each candidate aligns afresh: an effect may move the response in time (enveloping, lag, speed)
     off = align(pb, run0, t_train)
-    half = 2.0 / pb.rate_hz + 0.02 * pb.period_s
+    half = 2.0 / pb.rate_hz + (0.05 if "speed_error" in effects else 0.02) * pb.period_s
     off_lo, off_hi = off - half, off + half
     keys = list(pb.meas)
 

@@ -45,6 +45,8 @@ class Observed:
     spring_k_N_per_m: float
     damper_c_Ns_per_m: float
     static_load_N: float
+    speed_factor: float = 1.0
+    """drum speed over nominal, estimated from the recording's own periodicity"""
 
 
 @dataclass(frozen=True)
@@ -56,6 +58,8 @@ class Effect:
     """obs -> (fixed values set when the effect is on, free parameters)."""
     signals: tuple[str, ...] = field(default=())
     """Residual signatures that point at this effect (for the report's reasoning)."""
+    expand: Callable[[dict, object], dict] | None = None
+    """Maps parameters that are not run-file paths (e.g. 'damper_scale') onto run-file paths."""
 
     def n_params(self, obs: Observed) -> int:
         return len(self.space(obs)[1])
@@ -115,11 +119,29 @@ def _fade(o: Observed):
     fixed = {"effects.temperature_fade.C_J_per_K": OIL_HEAT_CAPACITY_J_PER_K,
              "effects.temperature_fade.G_W_per_K": OIL_COOLING_W_PER_K,
              "effects.temperature_fade.T0_C": 20.0}
-    return fixed, (Param("effects.temperature_fade.alpha_per_K", "1/K", 0.0, 0.2, 0.01),)
+    # The oil has warmed for an unknown time before the recording starts: the damping at its
+    # start is a second parameter (damper_scale = 1 − α·ΔT_start), the fade rate the first.
+    return fixed, (Param("effects.temperature_fade.alpha_per_K", "1/K", 0.0, 0.2, 0.01),
+                   Param("damper_scale", "-", 0.3, 1.3, 1.0))
+
+
+def _scale_damper(values: dict, run) -> dict:
+    """'damper_scale' -> the run's damper coefficients (or table forces) times that factor."""
+    values = dict(values)
+    s = values.pop("damper_scale", None)
+    if s is None:
+        return values
+    d = run.rig.damper
+    if hasattr(d, "c_compression_Ns_per_m"):
+        values["rig.damper.c_compression_Ns_per_m"] = s * d.c_compression_Ns_per_m
+        values["rig.damper.c_rebound_Ns_per_m"] = s * d.c_rebound_Ns_per_m
+    else:
+        values["rig.damper.force_N"] = [s * f for f in d.force_N]
+    return values
 
 
 def _speed(o: Observed):
-    return {}, (Param("effects.speed_error.factor", "-", 0.9, 1.1, 1.0),)
+    return {}, (Param("effects.speed_error.factor", "-", 0.9, 1.1, min(max(o.speed_factor, 0.901), 1.099)),)
 
 
 def _sensor_lag(o: Observed):
@@ -144,7 +166,7 @@ LIBRARY: dict[str, Effect] = {e.id: e for e in (
     Effect("damper_compliance", "damper force lags velocity near reversal (series compliance)",
            "dF/dt = k_s·(v − F/c)", _compliance, ("near velocity reversals",)),
     Effect("temperature_fade", "damping falls as the oil warms", "c·(1 − α·(T − T0)), C·dT/dt = F·v − G·(T − T0)",
-           _fade, ("grows with time",)),
+           _fade, ("grows with time",), expand=_scale_damper),
     Effect("speed_error", "the drum turns at a different speed than nominal", "v_drum·factor", _speed,
            ("drifts in drum phase",)),
     Effect("sensor_lag", "the sensor or its filter delays the signal", "first-order lag τ on the measured signal",

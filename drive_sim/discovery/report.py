@@ -11,20 +11,22 @@ from .discover import Fit, Problem, characterise, metrics_for, revolutions
 from .effects import LIBRARY
 
 
-def _params(f: Fit) -> tuple[dict, dict]:
-    vals = {k.split(".")[-1]: v for k, v in f.values.items() if k.startswith("effects.")}
-    std = {k.split(".")[-1]: f.std[k] for k in f.values if k.startswith("effects.")}
+def _params(f: Fit, free: list[str]) -> tuple[dict, dict]:
+    """The effect's own parameters (short names), without the run file's free ones."""
+    vals = {k.split(".")[-1]: v for k, v in f.values.items() if k not in free}
+    std = {k.split(".")[-1]: f.std[k] for k in f.values if k not in free}
     return vals, std
 
 
-def _free(f: Fit) -> dict:
-    return {k: v for k, v in f.values.items() if not k.startswith("effects.")}
+def _free(f: Fit, free: list[str]) -> dict:
+    return {k: v for k, v in f.values.items() if k in free}
 
 
 def file_report(pb: Problem, res: dict) -> dict:
     base: Fit = res["baseline_fit"]
     rev = revolutions(pb, base.offset_s)
     test = pb.test
+    free = list(getattr(pb.run, "free", []) or [])
     out = {
         "path": pb.path, "verdict": res["verdict"], "seconds": res["time_s"],
         "alignment": {"offset_s": base.offset_s, "lead_in_s": pb.lead_s,
@@ -35,11 +37,11 @@ def file_report(pb: Problem, res: dict) -> dict:
                       "held_out": f"revolutions after the first {pb.split_s / pb.period_s:.0f} (fitted on those)"},
         "noise_scaled": res["noise_scaled"],
         "baseline": {"rmse": base.test_rmse.get("travel", next(iter(base.test_rmse.values()))),
-                     "rmse_by_channel": base.test_rmse, "free_parameters": _free(base),
+                     "rmse_by_channel": base.test_rmse, "free_parameters": _free(base, free),
                      "metrics": metrics_for(pb, base.evaluation, test),
                      "residual": characterise(pb, base.evaluation, test)},
         "candidates": [{"effects": list(f.effects), "heldout_cost": f.test_cost, "ic": f.ic,
-                        "gain": 1 - f.test_cost / base.test_cost, "parameters": _params(f)[0],
+                        "gain": 1 - f.test_cost / base.test_cost, "parameters": _params(f, free)[0],
                         "seconds": f.seconds} for f in res["fits"]],
         "findings": [],
     }
@@ -48,7 +50,7 @@ def file_report(pb: Problem, res: dict) -> dict:
         best = res["best"]
         for f in [best] + [g for g in res["ranked"] if g is not best and
                            M.structure(g.test_cost, sigma) <= M.structure(best.test_cost, sigma) * 1.5 + 0.5 * sigma]:
-            vals, std = _params(f)
+            vals, std = _params(f, free)
             out["findings"].append({
                 "effect": "+".join(f.effects), "effects": list(f.effects), "parameters": vals, "uncertainty": std,
                 "assumed": {k.split(".")[-1]: v for k, v in f.fixed.items() if not isinstance(v, (dict, str))},

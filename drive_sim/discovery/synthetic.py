@@ -132,16 +132,29 @@ def _apply(run: dict, values: dict) -> dict:
 
 def make_case(hidden: str, seed: int, duration_s: float = 3.0, rate_hz: float | None = None,
               speed_kmh: float | None = None, snr: float | None = None, channels: tuple[str, ...] | None = None) -> Case:
-    """One synthetic recording: the baseline run plus `hidden` (an effect id, 'none', or out-of-library)."""
+    """One synthetic recording: the baseline run plus `hidden` (an effect id, 'none', or out-of-library).
+
+    Draws are repeated (same seed stream) until the hidden truth settles into motion that
+    repeats with the drum: a wheel that hops chaotically has no drum phase to align with,
+    on the rig as here, and is left out of the suite (docs/discovery.md, deviations).
+    """
+    rng = np.random.default_rng(seed)
+    for _ in range(20):
+        case = _draw(hidden, rng, seed, duration_s, rate_hz, speed_kmh, snr, channels)
+        if case is not None:
+            return case
+    raise RuntimeError(f"no periodic case for {hidden!r} from seed {seed}")
+
+
+def _draw(hidden, rng, seed, duration_s, rate_hz, speed_kmh, snr, channels) -> Case | None:
     from drive_sim.plant.config import RunConfig
     from drive_sim.plant.simulate import simulate
 
-    rng = np.random.default_rng(seed)
     given = base_run(rng, speed_kmh)
     circ = 2 * math.pi * given["drum"]["radius_m"]
     period = circ / (given["drum"]["speed_kmh"] / 3.6)
     start = float(rng.uniform(max(period, 1.0), max(period, 1.0) + period))
-    total = start + duration_s + 0.1
+    total = start + duration_s + period + 0.1
     base_cfg = RunConfig.model_validate(given)
     base = simulate(base_cfg, total)
     travel_max = float(base.travel.max())
@@ -174,6 +187,10 @@ def make_case(hidden: str, seed: int, duration_s: float = 3.0, rate_hz: float | 
     else:
         sig = float(np.sqrt(np.mean((clean["travel"] - np.interp(ts, base.t, base.travel)) ** 2)))
         noise = sig / float(snr if snr is not None else rng.uniform(3.0, 8.0))
+    if hidden not in ("temperature_fade", "speed_error"):  # those two drift on purpose
+        next_rev = np.interp(ts + period, sim.t, sim.travel)
+        if np.sqrt(np.mean((next_rev - clean["travel"]) ** 2)) > 0.2 * noise:
+            return None
     data = {c: v + rng.normal(0.0, noise, v.size) for c, v in clean.items()}
     t0 = float(rng.uniform(0.0, 1000.0))
     return Case(hidden, truth, primary, given, t0 + np.arange(n) / rate, data, noise, rate, start, seed)

@@ -283,7 +283,11 @@ class FrameCoupling(_Model):
 
 
 class TireEnveloping(_Model):
-    """Use the area (or volume) tire; stiffness optional (derived from k2 if absent)."""
+    """Use the area (or volume) tire; stiffness optional (derived from k2 if absent).
+
+    `k_area_N_per_m2` is the area stiffness [N/m²], or with model "volume" the volume
+    stiffness [N/m³].
+    """
 
     model: Literal["area", "volume"] = "area"
     k_area_N_per_m2: float | None = Field(default=None, gt=0)

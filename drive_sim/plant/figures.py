@@ -25,8 +25,8 @@ def _one_bump(run, height_m=0.05, kmh=None):
 
 def formulation_table() -> str:
     """Markdown: exact vs lever travel, kinematics alone and simulated over one bump."""
-    lines = ["| rig | bump [mm] | peak travel exact [mm] | lever [mm] | max abs difference [mm] | kinematic u(x2) exact / J0·x2 |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| rig | bump [mm] | peak travel exact [mm] | lever [mm] | max abs difference [mm] "
+             "| kinematic u(x2) exact / J0·x2 |", "|---|---|---|---|---|---|"]
     for name in ("front_fork", "swingarm"):
         run = load_run(EXAMPLES / f"{name}.yaml")
         code, g = pack_geometry(run.rig)

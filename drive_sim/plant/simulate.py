@@ -19,6 +19,7 @@ from scipy.signal import lfilter
 from drive_sim.plant import quarter_car as qc
 from drive_sim.plant.config import Effects, RunConfig
 from drive_sim.plant.params import Packed, initial_state, pack
+from drive_sim.plant.rigs import rig_geometry
 
 DEFAULT_DT_S = 1e-4
 """0.1 ms: the convergence study (tests/plant) shows < 1 % change in peak travel on halving it."""
@@ -195,7 +196,8 @@ def simulate(run: RunConfig, duration_s: float, dt_s: float | None = None, start
     if packed.sensor_lag_s > 0.0:
         a = math.exp(-dt_out / packed.sensor_lag_s)
         lag_b, lag_a = np.array([1.0 - a]), np.array([1.0, -a])
-        lag_zi = np.array([a * y[qc.Y_X2] - a * y[qc.Y_X1]])  # starts settled at the initial travel
+        u0 = rig_geometry(int(packed.p[qc.P_RIG]), packed.geo, y[qc.Y_X1], y[qc.Y_X2])[0]
+        lag_zi = np.array([a * u0])  # the sensor starts settled at the initial travel
 
     writer = _Writer(Path(out)) if out is not None else None
     kept: list[np.ndarray] = []

@@ -4,6 +4,7 @@ from __future__ import annotations
 import pytest
 
 from drive_sim.plant.config import RunFileError, load_run, parse_run
+from tests.plant.conftest import EXAMPLES
 
 SPEC_EXAMPLE = """\
 rig:
@@ -35,9 +36,7 @@ def test_spec_example_is_read_as_written():
     assert run.effects.model_dump(exclude_none=True) == {}
 
 
-def test_example_files_load(tmp_path):
-    from tests.plant.conftest import EXAMPLES  # noqa: PLC0415  (importlib mode: explicit path)
-
+def test_example_files_load():
     for path in sorted(EXAMPLES.glob("*.yaml")):
         assert load_run(path).rig.type in ("quarter_car", "front_fork", "swingarm")
 

@@ -104,3 +104,8 @@ def test_sensor_lag_delays_the_travel_output_only(one_bump_run, base):
     np.testing.assert_array_equal(res.travel_true, base.travel)
     assert res.t[np.argmax(res.travel)] > base.t[np.argmax(base.travel)] + 0.003
     np.testing.assert_array_equal(base.travel, base.travel_true)
+
+
+def test_sensor_lag_starts_settled_at_an_initial_travel(flat_run):
+    res = simulate(flat_run, 0.05, initial=(-0.01, 0.0, 0.0, 0.0), effects={"sensor_lag": {"tau_s": 0.02}})
+    assert res.travel[0] == pytest.approx(0.01)

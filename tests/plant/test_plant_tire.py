@@ -87,3 +87,11 @@ def test_frame_coupling_changes_unsprung_motion_not_equilibrium(one_bump_run, fl
     assert np.abs(plain.unsprung - coupled.unsprung).max() > 1e-3
     still = simulate(flat_run, 0.3, effects={"frame_coupling": {"gain": 0.8}})
     assert np.abs(still.unsprung).max() == 0.0 and np.abs(still.sprung).max() == 0.0
+
+
+def test_volume_variant_differs_little_from_the_area_tire(one_bump_run):
+    """Thesis §2.5: the volume model was tried and gave very small differences."""
+    area = simulate(one_bump_run, 0.6, effects={"tire_enveloping": {"model": "area"}, "wheel_lift": {}})
+    volume = simulate(one_bump_run, 0.6, effects={"tire_enveloping": {"model": "volume"}, "wheel_lift": {}})
+    assert not np.array_equal(area.travel, volume.travel)
+    assert abs(volume.travel.max() - area.travel.max()) < 0.1 * area.travel.max()

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import event as note_event, given, settings, strategies as st
 
 from drive_sim.profile import Role
 from plc.modbus_link import LineSettings
@@ -69,7 +69,7 @@ EVENTS = st.one_of(
     st.tuples(st.just("cooling"), st.booleans(), st.booleans(), st.floats(20, 60)),
     st.tuples(st.just("offline"), st.floats(0.2, 4.5)),
 )
-SCENARIO = st.lists(st.tuples(st.floats(0.05, 1.5), EVENTS), min_size=3, max_size=8)
+SCENARIO = st.lists(st.tuples(st.floats(0.05, 3.0), EVENTS), min_size=3, max_size=8)
 
 
 def temperature_alarm(cpu) -> bool:
@@ -85,13 +85,14 @@ def temperature_alarm(cpu) -> bool:
     return False
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(scenario=SCENARIO)
 def test_interlocks_under_random_actions(h, tags, scenario):
-    s, wire = instrumented(h, tags, h.program((25, 40), (45, 60), (12, 10)))
+    s, wire = instrumented(h, tags, h.program((45, 10), (25, 5)))  # the count limit falls in most runs
     cpu, plant, link = s.cpu, s.plant, s.port.link
     for n in range(1, 5):
         cpu.queue_write(f"TC{n}_Upper", 60.0)
+        cpu.queue_write(f"TC{n}_Active", n <= 2)  # two thermometers watching from the start
     h.start_program(s)
 
     offline_until = 0
@@ -100,6 +101,7 @@ def test_interlocks_under_random_actions(h, tags, scenario):
     alarm_since: int | None = None
     stop_count = cpu.read("Stop_Count")
     last_start_press: tuple[int, bool, int] | None = None
+    seen: set[str] = set()
 
     def offline_near(t0: int, t1: int) -> bool:
         return any(a <= t1 + NO_RESPONSE_NS and b >= t0 for a, b in offline_windows)
@@ -119,10 +121,13 @@ def test_interlocks_under_random_actions(h, tags, scenario):
         if cpu.read("Stop_Count") != stop_count:
             stop_count = cpu.read("Stop_Count")
             trigger_times.append(now)
+            seen.add(f"stop: {cpu.read('Stop_Reason')}")
         if cpu.read("Comm_Fault"):
+            seen.add("comm fault")
             assert not cpu.read("Program_Active")
         # (2) never commanded to run while an armed thermometer is out of range, beyond the stop bound.
         if temperature_alarm(cpu):
+            seen.add("temperature alarm")
             alarm_since = now if alarm_since is None else alarm_since
             if not offline_near(alarm_since, now) and now - alarm_since > STOP_BOUND_NS:
                 assert not any(alarm_since + STOP_BOUND_NS < t <= now for t in wire.runs)
@@ -179,6 +184,8 @@ def test_interlocks_under_random_actions(h, tags, scenario):
             if event[1] * 1e9 > NO_RESPONSE_NS + STOP_BOUND_NS:
                 assert cpu.read("Comm_Fault") or not was_running and cpu.read("Comm_Error_Count") > 0
     run_for(1.0)
+    for what in sorted(seen):
+        note_event(what)
 
     # (1) each trigger got a stop write on the drive within the bound (unless the cable was out).
     for t in trigger_times:

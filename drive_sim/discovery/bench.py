@@ -1,0 +1,67 @@
+"""`camdrum bench discovery [--json]`: the hidden-effect suite.
+
+Each case is a synthetic recording (`synthetic.make_case`) with one hidden effect of
+the library (two random cases per id), a null case or an out-of-library cause.
+A case is correct when the verdict matches and, for an `explained` case, the best
+finding names the hidden effect. Prints cases, correct, accuracy and the median
+time per case; progress goes to stderr.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+
+from .discover import discover, make_problem
+from .synthetic import make_case, suite
+
+
+def run_case(hidden: str, seed: int, duration_s: float, rate_hz: float | None) -> dict:
+    from drive_sim.plant.config import RunConfig
+
+    case = make_case(hidden, seed, duration_s=duration_s, rate_hz=rate_hz)
+    t0 = time.perf_counter()
+    pb = make_problem(case.recording(), RunConfig.model_validate(case.run))
+    res = discover(pb)
+    seconds = time.perf_counter() - t0
+    best = res.get("best")
+    found = "+".join(best.effects) if best is not None else None
+    ok = res["verdict"] == case.expected and (case.expected != "explained" or found == hidden)
+    out = {"hidden": hidden, "seed": seed, "expected": case.expected, "verdict": res["verdict"], "found": found,
+           "correct": ok, "seconds": seconds, "rate_hz": case.rate_hz, "speed_kmh": case.run["drum"]["speed_kmh"]}
+    if best is not None and case.primary and case.primary in best.values:
+        out["truth"] = case.truth[case.primary]
+        out["estimate"] = best.values[case.primary]
+    return out
+
+
+def main(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(prog="camdrum bench discovery", description=__doc__.split("\n\n")[0])
+    p.add_argument("--json", action="store_true", help="print the figures as JSON")
+    p.add_argument("--per-effect", type=int, default=2, help="cases per effect id (default 2)")
+    p.add_argument("--duration", type=float, default=10.0, help="recording length [s] (default 10)")
+    p.add_argument("--rate", type=float, default=1000.0, help="sample rate [Hz] (default 1000; 0 = random)")
+    p.add_argument("--cases-out", help="write every case's outcome to this JSON file")
+    args = p.parse_args(argv)
+    cases = suite(n_per_effect=args.per_effect, duration_s=args.duration, rate_hz=args.rate or None)
+    results = []
+    for i, (hidden, seed, dur, rate) in enumerate(cases):
+        r = run_case(hidden, seed, dur, rate)
+        results.append(r)
+        print(f"[{i + 1}/{len(cases)}] {hidden:<18} -> {r['verdict']:<11} {r['found'] or '':<24} "
+              f"{'ok' if r['correct'] else 'WRONG'} {r['seconds']:.1f} s", file=sys.stderr, flush=True)
+    correct = sum(r["correct"] for r in results)
+    figures = {"cases": len(results), "correct": correct, "accuracy": correct / len(results),
+               "median_seconds_per_case": statistics.median(r["seconds"] for r in results),
+               "recording_s": args.duration, "rate_hz": args.rate or "random"}
+    if args.cases_out:
+        with open(args.cases_out, "w") as fh:
+            json.dump(results, fh, indent=2)
+    if args.json:
+        print(json.dumps(figures))
+    else:
+        for k, v in figures.items():
+            print(f"{k}: {v}")
+    return 0
