@@ -4,6 +4,7 @@
   camdrum drive --port /dev/ttyUSB0 --baud 9600 --parity N --id 1 --profile nfo-sinus
   camdrum drive --port socket://127.0.0.1:5020   # connect to a TCP byte stream
   camdrum drive --listen 127.0.0.1:5020          # or accept one (masters use socket://)
+  camdrum drive --pty --engine pymodbus          # pymodbus's own server and datastore (no pacing)
 
 On exit (Ctrl-C, SIGTERM, peer gone) one JSON line of counters goes to stderr.
 """
@@ -29,6 +30,7 @@ from drive_sim.inertial_load import InertialLoad
 from drive_sim.profile import load_profile
 from drive_sim.yamlconfig import ConfigError, validate_yaml
 from drive_sim.pty import open_pty_pair
+from drive_sim.pymodbus_engine import PtyCable, PymodbusDrive, serve
 from drive_sim.rtu import LineFormat
 from drive_sim.server import RtuServer
 from drive_sim.slave import RtuSlave
@@ -60,6 +62,9 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--exception-code", type=int, help="code of an injected exception reply")
     ap.add_argument("--fault-seed", type=int, help="seed of the fault draws")
     ap.add_argument("-v", "--verbose", action="store_true", help="log each request and reply, in hex and decoded")
+    ap.add_argument("--engine", choices=("paced", "pymodbus"), default="paced",
+                    help="paced: our line layer (t1.5/t3.5, character pacing, faults); "
+                         "pymodbus: pymodbus's server and datastore (see docs/drive.md)")
     return ap
 
 
@@ -95,15 +100,17 @@ def main(argv: list[str]) -> int:
     clock = time.monotonic_ns
     drive = Drive(profile, watchdog_ms=args.watchdog_ms, initial_mode=args.initial_mode, t0_ns=clock())
     drive.set_knob(args.knob_hz, run=args.knob_hz != 0)
+    model = DrivePlant(drive, InertialLoad(t0_ns=drive.t_ns))
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    if args.engine == "pymodbus":
+        return _serve_pymodbus(args, drive, model, line, stop)
     try:
         slave = RtuSlave(drive, args.slave_id, faults, turnaround_ns=round(args.turnaround_ms * 1e6))
     except ValueError as exc:
         print(f"camdrum drive: {exc}", file=sys.stderr)
         return 2
-    model = DrivePlant(drive, InertialLoad(t0_ns=drive.t_ns))
-    stop = threading.Event()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.set())
 
     def serve(fd: int) -> RtuServer:
         server = RtuServer(fd, slave, line, model, clock=clock, t15_slack_ns=round(args.t15_slack_ms * 1e6),
@@ -156,5 +163,47 @@ def main(argv: list[str]) -> int:
                 totals[f"line_{k}"] = totals.get(f"line_{k}", 0) + v
         report = {"stats": totals, "faults": dict(faults.counts),
                   "cpu_ns_handling": sum(s.cpu_ns for s in servers), "cpu_ns_process": time.process_time_ns()}
+        print(json.dumps(report), file=sys.stderr, flush=True)
+    return 0
+
+
+def _serve_pymodbus(args: argparse.Namespace, drive: Drive, model: DrivePlant, line: LineFormat,
+                    stop: threading.Event) -> int:
+    """`--engine pymodbus`: the same drive behind pymodbus's ModbusSerialServer."""
+    paced_only = [opt for opt, given in (
+        ("--turnaround-ms", args.turnaround_ms != 0),
+        ("--faults/--fault-*", args.faults is not None or any(getattr(args, f"fault_{k.value}") for k in FaultKind)),
+        ("--port socket://", bool(args.port and args.port.startswith("socket://"))),
+    ) if given]
+    if paced_only:
+        print(f"camdrum drive: {', '.join(paced_only)}: not available with --engine pymodbus "
+              "(for TCP use --listen, where pymodbus's server listens)", file=sys.stderr)
+        return 2
+    try:
+        engine = PymodbusDrive(drive, model, args.slave_id, verbose=args.verbose)
+    except ValueError as exc:
+        print(f"camdrum drive: {exc}", file=sys.stderr)
+        return 2
+
+    def ready(address: str) -> None:
+        print(address, flush=True)
+
+    try:
+        if args.pty:
+            cable = PtyCable.open()
+            try:
+                serve(engine, cable.drive_path, line, stop, ready, cable)
+            finally:
+                cable.close()
+        elif args.listen:
+            host, _, port = args.listen.rpartition(":")
+            serve(engine, f"socket://{host or '127.0.0.1'}:{port}", line, stop, ready)
+        else:
+            serve(engine, args.port, line, stop, ready)
+    except (OSError, ValueError) as exc:
+        print(f"camdrum drive: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        report = {"engine": "pymodbus", "stats": dict(engine.stats), "cpu_ns_process": time.process_time_ns()}
         print(json.dumps(report), file=sys.stderr, flush=True)
     return 0

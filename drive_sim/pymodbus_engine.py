@@ -31,6 +31,7 @@ import threading
 import time
 from collections import Counter
 from dataclasses import dataclass
+from typing import Callable
 
 from pymodbus.constants import ExcCodes
 from pymodbus.framer import FramerType
@@ -162,11 +163,13 @@ class PtyCable:
 
 
 async def serve_async(engine: PymodbusDrive, port: str, line: LineFormat, stop: threading.Event,
-                      ready: threading.Event | None = None, cable: PtyCable | None = None) -> None:
+                      on_ready: Callable[[str], None] | None = None, cable: PtyCable | None = None) -> None:
     """Serve `engine` with pymodbus's serial server on `port` until `stop` is set.
 
     `port` is a device path, or socket://HOST:PORT, on which pymodbus listens for
-    TCP connections carrying RTU frames. The model is stepped every tick meanwhile.
+    TCP connections carrying RTU frames. Once the port is open, `on_ready` gets the
+    address a master should use (with the real TCP port if PORT was 0). The model
+    is stepped every tick meanwhile.
     """
     loop = asyncio.get_running_loop()
     if cable is not None:
@@ -179,8 +182,11 @@ async def serve_async(engine: PymodbusDrive, port: str, line: LineFormat, stop: 
             await server.serve_forever(background=True)
         except RuntimeError as exc:
             raise OSError(f"pymodbus could not open {port}: {exc}") from None
-        if ready is not None:
-            ready.set()
+        if on_ready is not None:
+            if port.startswith("socket://"):
+                host, tcp_port = server.transport.sockets[0].getsockname()[:2]
+                port = f"socket://{host}:{tcp_port}"
+            on_ready(cable.master_path if cable is not None else port)
         ticker, clock = engine.ticker, engine.clock
         while not stop.is_set():
             ticker.poll()
@@ -192,6 +198,6 @@ async def serve_async(engine: PymodbusDrive, port: str, line: LineFormat, stop: 
 
 
 def serve(engine: PymodbusDrive, port: str, line: LineFormat, stop: threading.Event,
-          ready: threading.Event | None = None, cable: PtyCable | None = None) -> None:
+          on_ready: Callable[[str], None] | None = None, cable: PtyCable | None = None) -> None:
     """`serve_async` in its own event loop (blocks until `stop` is set)."""
-    asyncio.run(serve_async(engine, port, line, stop, ready, cable))
+    asyncio.run(serve_async(engine, port, line, stop, on_ready, cable))

@@ -17,9 +17,9 @@ A pseudo-terminal would otherwise move the whole reply in microseconds.
 While serving, the drive and its load are stepped in real time every `tick_ns`
 (and to the moment of each request before it is answered).
 
-pymodbus's server classes are not used. In 3.16 `ignore_missing_devices=True`
-and `broadcast_enable=True` would make it silent for other ids and for
-broadcasts, but its RTU framer finds frames by their computed length and hunts
+This engine does not use pymodbus's server classes. In 3.16 `broadcast_enable=True`
+makes that server silent for broadcasts (and `ignore_missing_devices=True` is meant
+to do the same for other ids, though with a `SimDevice` datastore it answers 04), but its RTU framer finds frames by their computed length and hunts
 byte by byte through anything it cannot parse (so t1.5/t3.5 cannot be enforced,
 and an unknown function code is skipped instead of answered with 01), and it
 writes each reply as soon as it is computed, with no hook for the t3.5 wait or

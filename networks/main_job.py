@@ -239,12 +239,20 @@ class Session:
                 for s in self.observer.steps
             ],
             "stops": self.observer.stops,
+            "plant": self._plant_summary(),
             "modbus": {
                 **link_stats,
                 "requests": self.master.requests,
                 "master_by_status": {f"16#{k:04X}": v for k, v in sorted(self.master.by_status.items())},
             },
         }
+
+    def _plant_summary(self) -> dict | None:
+        if self.drive_plant is None:
+            return None
+        state = self.io.state
+        return {"kind": type(self.plant).__name__, "drum_revolutions": round(state.drum_revolutions, 2),
+                "thermocouples_c": [None if t is None else round(t, 2) for t in state.thermocouples_c]}
 
     def close(self) -> None:
         for close in reversed(self._closers):
@@ -276,10 +284,13 @@ def build_session(program: str | TestProgram = "demo", *, profile: str = "nfo-si
         drive = Drive(prof, watchdog_ms=watchdog_ms, t0_ns=t0)
         slave = RtuSlave(drive, 1, Faults(faults))
         plant_obj = make_plant(plant)
+        if (realtime or paced) and hasattr(plant_obj, "prepare"):
+            plant_obj.prepare(max(s.speed_kmh for s in test_program.steps) * 1.1)
         if plant_step_ms is None:
             # The stand-in is exact over any step with a linear ramp: one step per cycle.
-            # The suspension model needs its dynamics resolved: 1 ms.
-            plant_step_ms = cycle_ms if plant == "standin" else 1.0
+            # The suspension plant resolves its own dynamics inside each call (tabulated per
+            # revolution, or the kernel at its own step), so 10 ms keeps long runs cheap.
+            plant_step_ms = cycle_ms if plant == "standin" else 10.0
         step_ns = round(plant_step_ms * 1e6)
         drive_plant = DrivePlant(drive, plant_obj, step_ns=step_ns)
     lock = threading.Lock()
@@ -347,12 +358,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("program", nargs="?", default="demo",
                    help="test program: a YAML file or a shipped name (demo, front_fork, cyclic_multispeed)")
     p.add_argument("--profile", default="nfo-sinus", help="drive register profile (name or YAML path)")
-    p.add_argument("--plant", default="standin", choices=PLANTS, help="what turns behind the emulated drive")
+    p.add_argument("--plant", default="suspension", choices=PLANTS,
+                   help="what turns behind the emulated drive: the suspension-on-drum model (default) or the stand-in")
     p.add_argument("--realtime", action="store_true", help="real time over a linked pty pair")
     p.add_argument("--port", help="a real drive on this serial device (real time only)")
     p.add_argument("--cycle-ms", type=float, default=10.0, help="PLC cycle time [ms] (virtual, or the minimum in real time)")
     p.add_argument("--plant-step-ms", type=float, default=None,
-                   help="drive/plant coupling step [ms] (default: one cycle for the stand-in, 1 ms for the suspension)")
+                   help="drive/plant coupling step [ms] (default: one cycle for the stand-in, 10 ms for the suspension)")
     p.add_argument("--timeout", type=float, default=None, help="give up after this much PLC time [s]")
     p.add_argument("--json", metavar="FILE", help="write the summary as JSON")
     p.add_argument("--trace", metavar="FILE", help="trace file (JSONL); default camdrum-out/trace.jsonl")
@@ -381,6 +393,9 @@ def format_summary(summary: dict) -> str:
     lines.append("")
     lines.append("stops: " + (", ".join(f"{x['reason']} at {x['t_s']:.1f} s ({x['rotations']} rot)"
                                         for x in summary["stops"]) or "none"))
+    if summary.get("plant"):
+        temps = ", ".join("broken" if t is None else f"{t:.1f}" for t in summary["plant"]["thermocouples_c"])
+        lines.append(f"plant: {summary['plant']['kind']}, thermocouples at the end [°C]: {temps}")
     m = summary["modbus"]
     lines.append(f"modbus: {m['transactions']} transactions, {m['retries']} retries, "
                  f"wire time {m['wire_time_s']:.1f} s; status {m['by_status']}")

@@ -130,9 +130,13 @@ class DamperModel:
         D = np.hstack([D, np.zeros((D.shape[0], X.shape[1] - N_TABLE))]) * (1e-3 * np.sqrt(len(y)) * np.std(y) / 100)
         # normal equations: 38 unknowns against thousands of samples, well conditioned by the penalty.
         # einsum, not BLAS: a multi-threaded BLAS on a busy 2-core machine is 40x slower here
-        N = np.einsum("ij,ik->jk", X, X) + D.T @ D
+        # Columns are scaled to unit RMS first (a gas pressure column is ~1e6 Pa, a hat ~1).
+        col = np.sqrt(np.einsum("ij,ij->j", X, X) / len(y))
+        col[col == 0] = 1.0
+        Xs, Ds = X / col, D / col
+        N = np.einsum("ij,ik->jk", Xs, Xs) + Ds.T @ Ds
         N[np.diag_indices_from(N)] += 1e-9 * np.trace(N) / N.shape[0]
-        self.coef = np.linalg.solve(N, np.einsum("ij,i->j", X, y))
+        self.coef = np.linalg.solve(N, np.einsum("ij,i->j", Xs, y)) / col
         r = y - X @ self.coef
         sse = float(r @ r)
         if with_cov:
@@ -140,7 +144,7 @@ class DamperModel:
             rho = float(np.corrcoef(r[:-1], r[1:])[0, 1]) if r.size > 3 else 0.0
             inflate = (1 + rho) / max(1 - rho, 1e-3)
             s2 = sse / max(len(y) - X.shape[1], 1) * inflate
-            self.cov = s2 * np.linalg.inv(N)
+            self.cov = s2 * np.linalg.inv(N) / np.outer(col, col)
         return sse
 
     def fit(self, data: list[DynoData]) -> "DamperModel":

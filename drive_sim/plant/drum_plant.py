@@ -165,6 +165,18 @@ class DrumPlant:
         self._carry_ns = 0
 
     # --- suspension response ----------------------------------------------------
+    def prepare(self, max_speed_kmh: float) -> None:
+        """Build every speed bin's table up to `max_speed_kmh` now (and compile the kernel).
+
+        In real time a table built on first use would stall the scan that needs it;
+        a real-time caller prepares the speeds it will pass through before the clock starts.
+        """
+        if self.mode == "tabulated":
+            for k in range(1, int(math.ceil(max_speed_kmh / self.speed_bin_kmh)) + 2):
+                v = k * self.speed_bin_kmh
+                if v >= MIN_DYNAMIC_KMH:
+                    self._table(v)
+
     def _table(self, speed_kmh: float) -> _Table:
         key = int(round(speed_kmh / self.speed_bin_kmh))
         if key not in self._tables:

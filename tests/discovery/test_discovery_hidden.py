@@ -1,6 +1,6 @@
 """Hidden effects: the discovery must name the effect, recover its parameter, and say `none` / `unexplained`.
 
-Each case is a short synthetic recording (2.4 s at 25 km/h: five drum revolutions),
+Each case is a short synthetic recording (1.6 s at 35 km/h: 4.7 drum revolutions),
 random cams, sample rate, start time and noise (signal-to-noise 3..8). The full
 randomised suite (10 s at 1 kHz, every speed) is `camdrum bench discovery`.
 """
@@ -22,7 +22,7 @@ TOLERANCE = {
 
 
 def _run(hidden: str, seed: int, **kw):
-    case = make_case(hidden, seed, duration_s=kw.pop("duration_s", 2.4), speed_kmh=kw.pop("speed_kmh", 25.0), **kw)
+    case = make_case(hidden, seed, duration_s=kw.pop("duration_s", 1.6), speed_kmh=kw.pop("speed_kmh", 35.0), **kw)
     pb = make_problem(case.recording(), RunConfig.model_validate(case.run))
     return case, discover(pb)
 

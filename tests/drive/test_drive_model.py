@@ -108,7 +108,9 @@ def test_current_power_and_power_factor_follow_the_load(nfo, torque, hz):
     assert read(d, nfo, "power_w") == pytest.approx(p_expect, abs=0.5)
     assert d.value(Role.current_a) >= float(motor.current_a(0.0, d.output_hz, m)) - 1e-12
     pf = d.value(Role.power_factor)
-    assert -1 <= pf <= 1 and (pf > 0) == (torque > 0)
+    assert -1 <= pf <= 1
+    if abs(torque) > 1e-6:  # a subnormal torque rounds to a zero power factor
+        assert (pf > 0) == (torque > 0)
 
 
 def test_rated_torque_at_rated_frequency_draws_rated_current(nfo):

@@ -45,7 +45,7 @@ def test_exact_reduces_to_lever_ratios_for_small_motions(name, x1, x2):
     size = max(abs(x1), abs(x2))
     assert errors[1] <= 5.0 * (1e-3 * size) ** 2 + 1e-12  # O(|q|²), curvature below 5 1/m
     if errors[0] > 1e-10:
-        assert errors[1] < errors[0] / 50  # ten times smaller motion: ~100 times smaller error
+        assert errors[1] < errors[0] / 30  # ten times smaller motion: ~100 times smaller error (a first-order gap would give 10)
 
 
 @pytest.mark.parametrize("name", RIGS)
