@@ -36,6 +36,7 @@ from pathlib import Path
 from drive_sim.profile import Role, load_profile
 from drive_sim.rtu import LineFormat, read_request, reply_length, write_single_request
 from drive_sim.server import sleep_until, write_paced
+from plc.bench import print_figures
 
 REPO = Path(__file__).resolve().parents[1]
 LINE = LineFormat(9600, "N", 1)
@@ -158,9 +159,5 @@ def main(argv: list[str]) -> int:
     for name, (profile, request) in _cases().items():
         out.update(_run_case(name, profile, request, args.seconds, args.realtime))
     out["ratio"] = min(out["read1_ratio"], out["read4_ratio"], out["write1_ratio"])
-    if args.json:
-        print(json.dumps(out))
-    else:
-        for k, v in out.items():
-            print(f"{k:42} {v}")
+    print_figures(out, args.json)
     return 0

@@ -260,5 +260,5 @@ def load_profile(name_or_path: str | Path) -> Profile:
         path = PROFILES_DIR / f"{name_or_path}.yaml"
     if not path.is_file():
         known = ", ".join(sorted(p.stem for p in PROFILES_DIR.glob("*.yaml")))
-        raise ConfigError(str(path), None, "<file>", f"no such profile (built in: {known})")
+        raise ConfigError(f"no such profile (built in: {known})", str(path))
     return parse_profile(path.read_text(encoding="utf-8"), str(path))

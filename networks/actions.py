@@ -25,14 +25,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from plc.errors import ConfigError
+from plc.yamlfile import YamlDoc
 
 PRESS_MS = 200
 
 
-class ActionError(ValueError):
+class ActionError(ConfigError):
     """An action that cannot be understood: says where and what was expected."""
+
+    field_format = " field {}:"
 
 
 @dataclass(frozen=True)
@@ -125,18 +129,8 @@ class _File(BaseModel):
 
 
 def load_actions(path: str | Path, known: set[str] | None = None) -> list[Action]:
-    text = Path(path).read_text()
-    try:
-        data = yaml.safe_load(text)
-        entries = _File.model_validate(data).actions
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        raise ActionError(f"{path}:{mark.line + 1 if mark else '?'}: not valid YAML") from None
-    except ValidationError as e:
-        err = e.errors()[0]
-        loc = err["loc"]
-        line = _line(text, loc)
-        raise ActionError(f"{path}:{line}: field {'.'.join(map(str, loc))}: {err['msg']}") from None
+    doc = YamlDoc.load(path, ActionError)
+    entries = doc.validate(_File, doc.data).actions
     out: list[Action] = []
     for e in entries:
         at_ns = round(_seconds(e.at) * 1e9) if e.at is not None else None
@@ -145,23 +139,6 @@ def load_actions(path: str | Path, known: set[str] | None = None) -> list[Action
         else:
             out += [Action(tag, value, at_ns, e.at_count) for tag, value in e.set.items()]
     return out
-
-
-def _line(text: str, loc: tuple) -> int:
-    node = yaml.compose(text)
-    line = 1
-    for key in loc:
-        if isinstance(node, yaml.MappingNode):
-            pair = next(((k, v) for k, v in node.value if k.value == key), None)
-            if pair is None:
-                break
-            line, node = pair[0].start_mark.line + 1, pair[1]
-        elif isinstance(node, yaml.SequenceNode) and isinstance(key, int) and key < len(node.value):
-            node = node.value[key]
-            line = node.start_mark.line + 1
-        else:
-            break
-    return line
 
 
 class ActionRunner:

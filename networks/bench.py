@@ -15,6 +15,7 @@ import os
 import time
 
 from networks.main_job import build_session, main as run_main
+from plc.bench import print_figures
 
 BENCH_CYCLE_MS = 50.0
 
@@ -56,9 +57,5 @@ def main(argv: list[str]) -> int:
 
         with contextlib.redirect_stdout(io.StringIO()):
             figures.update(run_10k(args.out))
-    if args.json:
-        print(json.dumps(figures, indent=2))
-    else:
-        for k, v in figures.items():
-            print(f"{k:>22}: {v}")
+    print_figures(figures, args.json)
     return 0

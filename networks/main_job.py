@@ -47,7 +47,7 @@ from networks.drive_map import DriveMap
 from networks.n17_stop_request import REASONS
 from networks.plant_io import PlantIO
 from networks.program import build_program, tags_path
-from networks.test_program import ProgramFileError, TestProgram, load_program
+from networks.program_file import ProgramFileError, TestProgram, load_program
 
 DEFAULT_ACTIONS = ("t=0.1s:press Init_Button", "t=0.4s:press Program_Button", "t=0.7s:press Start_Button")
 PLANTS = ("standin", "suspension")

@@ -32,7 +32,7 @@ from networks.n26_temperature_interlock import TemperatureInterlock
 from networks.n27_thermocouple_faults import ThermocoupleFaults
 from networks.n28_cooling_control import CoolingControl
 from networks.n29_cooling_relays import CoolingRelays
-from networks.test_program import MAX_STEPS, TestProgram, preset_number
+from networks.program_file import MAX_STEPS, TestProgram, preset_number
 
 
 def tags_path():
@@ -110,7 +110,7 @@ def build_program(drive: DriveMap, port: Port, test_program: TestProgram) -> Pro
 def program_factory(program: str | TestProgram = "demo", profile: str = "nfo-sinus"):
     """A builder of the program with no link behind its port, for `plc.replay.replay` (the trace supplies the replies)."""
     from drive_sim.profile import load_profile
-    from networks.test_program import load_program
+    from networks.program_file import load_program
 
     test_program = program if isinstance(program, TestProgram) else load_program(program)
     drive = DriveMap.from_profile(load_profile(profile))

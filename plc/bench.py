@@ -145,20 +145,15 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--quick", action="store_true", help="shorter runs (real time: 300 cycles, 3 s)")
     args = parser.parse_args(argv)
-    result = measure(args.quick)
-    if args.json:
-        print(json.dumps(result))
-        return 0
-    rows = [("virtual scan, median", f"{result['scan_us_median']} us", "<= 100 us"),
-            ("virtual scan, p99", f"{result['scan_us_p99']} us", ""),
-            ("scans per second", f"{result['scans_per_s']}", ""),
-            ("traced scan, median", f"{result['traced_scan_us_median']} us", ""),
-            ("traced / untraced", f"{result['traced_ratio']}x", "<= 3x"),
-            (f"real-time jitter p99 ({result['realtime_cycles']} x 10 ms)", f"{result['jitter_p99_ms']} ms", "<= 1 ms"),
-            ("real-time jitter max", f"{result['jitter_max_ms']} ms", ""),
-            ("real-time under SCHED_FIFO", "yes" if result["realtime_sched_fifo"] else "no", "")]
-    print(f"{'measure':<40} {'value':>12}  target")
-    for name, value, target in rows:
-        print(f"{name:<40} {value:>12}  {target}")
-    print("targets met:", ", ".join(f"{k}={'yes' if v else 'NO'}" for k, v in result["targets_met"].items()))
+    print_figures(measure(args.quick), args.json)
     return 0
+
+
+def print_figures(figures: dict, as_json: bool) -> None:
+    """How every `camdrum bench` prints its figures: one JSON object, or one "key  value" line each."""
+    if as_json:
+        print(json.dumps(figures))
+        return
+    width = max(map(len, figures), default=0)
+    for key, value in figures.items():
+        print(f"{key:<{width}}  {value}")

@@ -12,7 +12,13 @@ class PLCError(Exception):
 
 
 class ConfigError(PLCError, ValueError):
-    """A configuration file (tag table, CPU settings) is wrong."""
+    """A configuration file (tag table, CPU settings, run file, ...) is wrong.
+
+    Reads ``file:line: field 'x': message``. The packages built on the runtime
+    subclass it only to keep the wording their users know (`field_format`).
+    """
+
+    field_format = " field {!r}:"
 
     def __init__(self, message: str, file: str | None = None, line: int | None = None,
                  field: str | None = None) -> None:
@@ -20,9 +26,9 @@ class ConfigError(PLCError, ValueError):
         self.file = file
         self.line = line
         self.field = field
-        where = f"{file or '<config>'}:{line if line is not None else '?'}"
-        what = f" field {field!r}:" if field else ""
-        super().__init__(f"{where}:{what} {message}")
+        where = ":".join(str(p) for p in (file, line) if p is not None)
+        what = self.field_format.format(field) if field else ""
+        super().__init__(f"{where}:{what} {message}" if where else f"{what.strip()} {message}".lstrip())
 
 
 class AddressError(PLCError, ValueError):

@@ -2,10 +2,13 @@
 
 Pydantic validates the values; when it refuses one, `validate` turns its
 location into the file's line, so a `ConfigError` says ``hmi_tags.yaml:42:
-field 'type': ...`` instead of a stack of pydantic internals.
+field 'type': ...`` instead of a stack of pydantic internals. Every YAML file
+of the project is read here; a package that words its errors its own way
+passes its `ConfigError` subclass as `error`.
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -21,8 +24,9 @@ M = TypeVar("M", bound=pydantic.BaseModel)
 class YamlDoc:
     """A parsed YAML document: `data` and the 1-based line of every key and item."""
 
-    def __init__(self, text: str, file: str) -> None:
+    def __init__(self, text: str, file: str, error: type[ConfigError] = ConfigError) -> None:
         self.file = file
+        self.error_type = error
         self.lines: dict[Loc, int] = {}
         loader = yaml.SafeLoader(text)
         try:
@@ -30,21 +34,21 @@ class YamlDoc:
             self.data = loader.construct_document(node) if node is not None else None
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None)
-            raise ConfigError(f"not valid YAML: {getattr(exc, 'problem', exc)}", file,
-                              mark.line + 1 if mark else None) from None
+            raise error(f"not valid YAML: {getattr(exc, 'problem', exc)}", file,
+                        mark.line + 1 if mark else None) from None
         finally:
             loader.dispose()
         if node is not None:
             self._walk(node, ())
 
     @classmethod
-    def load(cls, path: str | Path) -> "YamlDoc":
+    def load(cls, path: str | Path, error: type[ConfigError] = ConfigError) -> "YamlDoc":
         path = Path(path)
         try:
             text = path.read_text(encoding="utf-8")
         except OSError as exc:
-            raise ConfigError(f"cannot read: {exc.strerror}", str(path)) from None
-        return cls(text, str(path))
+            raise error(f"cannot read: {exc.strerror}", str(path)) from None
+        return cls(text, str(path), error)
 
     def _walk(self, node: yaml.Node, loc: Loc) -> None:
         self.lines.setdefault(loc, node.start_mark.line + 1)
@@ -53,8 +57,8 @@ class YamlDoc:
             for key_node, value_node in node.value:
                 key = key_node.value
                 if key in seen:
-                    raise ConfigError("key given twice in one mapping", self.file,
-                                      key_node.start_mark.line + 1, str(key))
+                    raise self.error_type("key given twice in one mapping", self.file,
+                                          key_node.start_mark.line + 1, str(key))
                 seen.add(key)
                 self.lines[loc + (key,)] = key_node.start_mark.line + 1
                 self._walk(value_node, loc + (key,))
@@ -69,21 +73,45 @@ class YamlDoc:
         return self.lines.get(loc)
 
     def error(self, loc: Loc, message: str, field: str | None = None) -> ConfigError:
-        return ConfigError(message, self.file, self.line(loc), field)
+        return self.error_type(message, self.file, self.line(loc), field)
 
-    def validate(self, model: type[M], value: Any, loc: Loc = ()) -> M:
-        """`model.model_validate(value)`, refusals reported with file, line and field."""
+    def validate(self, model: type[M], value: Any, loc: Loc = (), tags: tuple[str, ...] = ()) -> M:
+        """`model.model_validate(value)`, refusals reported with file, line and field.
+
+        `tags` are the union selectors (discriminator values, member class names)
+        pydantic puts in an error's location although they are no keys of the file.
+        A model-level check of `model` blames a field by starting its message with
+        that field's path: ``"cams.1: ends beyond the drum"``, ``"fields.3 (NAME): ..."``.
+        """
         try:
             return model.model_validate(value)
         except pydantic.ValidationError as exc:
             first = exc.errors()[0]
-            where = loc + tuple(first["loc"])
-            field = ".".join(str(p) for p in first["loc"]) or None
-            raise self.error(where, _plain(first), field) from None
+            where = tuple(p for p in first["loc"] if p not in tags)
+            message = _plain(first)
+            named = None if where else _NAMED.match(message)
+            if first["type"] in ("union_tag_invalid", "union_tag_not_found"):
+                where += (first["ctx"]["discriminator"].strip("'"),)
+            elif named and named["path"].split(".")[0] in model.model_fields:
+                where = tuple(int(p) if p.isdigit() else p for p in named["path"].split("."))
+                message = f"{named['name']}: {named['rest']}" if named["name"] else named["rest"]
+            field = ".".join(str(p) for p in where) or None
+            raise self.error(loc + where, message, field) from None
+
+
+_NAMED = re.compile(r"(?P<path>\w+(?:\.\w+)*)(?: \((?P<name>[^)]*)\))?: (?P<rest>.*)", re.S)
+"""A model-level message that names the path it blames: ``path: ...`` or ``path (NAME): ...``."""
 
 
 def _plain(error: dict[str, Any]) -> str:
-    msg = error["msg"]
+    """Pydantic's message without its prefixes, with the refused value when it is a plain one."""
     if error["type"] == "extra_forbidden":
-        return "unknown field"
-    return msg.removeprefix("Value error, ")
+        msg = "unknown field"
+    elif error["type"] == "model_type":
+        msg = f"expected a mapping of {error['ctx']['class_name']} fields"
+    else:
+        msg = error["msg"].removeprefix("Value error, ")
+    got = error.get("input")
+    if error["type"] != "missing" and "input" in error and not isinstance(got, (dict, list)):
+        msg += f" (got {got!r})"
+    return msg

@@ -59,9 +59,7 @@ def main(argv: list[str]) -> int:
     if args.cases_out:
         with open(args.cases_out, "w") as fh:
             json.dump(results, fh, indent=2)
-    if args.json:
-        print(json.dumps(figures))
-    else:
-        for k, v in figures.items():
-            print(f"{k}: {v}")
+    from plc.bench import print_figures
+
+    print_figures(figures, args.json)
     return 0

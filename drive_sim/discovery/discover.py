@@ -36,16 +36,19 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.signal import fftconvolve
 
-from .effects import LIBRARY, Effect, Observed, Param
+from .effects import LIBRARY, Observed, Param
 from .io import DataError, Recording
 from . import metrics as M
 from .signals import filtered_derivative, rmse
 
-CHANNEL_OF = {"travel": "travel", "sprung": "sprung", "unsprung": "unsprung"}
 NOISE_STRUCTURE_RATIO = 0.5
 """A residual whose non-noise part is below this fraction of the noise std fits to noise level."""
-EXPLAINED_REMAINDER = 0.25
-"""An effect explains the discrepancy when the held-out structure left is at most this fraction of the baseline's (or at noise level)."""
+EXPLAINED_LEFT = 0.7
+"""An effect explains the discrepancy when the held-out structure it leaves is at most this
+fraction of the noise std (true hidden effects leave 0–0.5 by the estimator's scatter; a
+drum runout half-fitted by a wrong pair left 1.0)."""
+SHORTLIST = 5
+"""Candidates fitted in full after screening (the most promising ones)."""
 MIN_GAIN = 0.10
 """A candidate must cut the held-out RMSE by at least this much to count at all."""
 
@@ -116,22 +119,35 @@ class Problem:
 
 
 def speed_factor(pb: "Problem") -> float:
-    """Drum speed over nominal from the recording's own periodicity (autocorrelation near k·P)."""
-    k = max(1, int(pb.t[-1] // pb.period_s) - 1)
-    best = 1.0
-    score = -np.inf
-    n = pb.t.size
-    for key, m in pb.meas.items():
-        x = m - m.mean()
-        for lag_s in (pb.period_s * k * f for f in np.linspace(0.9, 1.1, 401)):
-            lag = int(round(lag_s * pb.rate_hz))
-            if lag >= n - 10:
-                continue
-            c = float(np.dot(x[:-lag], x[lag:]) / (np.sqrt(np.dot(x[:-lag], x[:-lag]) * np.dot(x[lag:], x[lag:])) or 1.0))
-            if c > score:
-                score, best = c, pb.period_s * k / (lag / pb.rate_hz)
-        break  # the first channel (travel when present) is enough
-    return float(best)
+    """Drum speed over nominal from the recording's own periodicity.
+
+    The autocorrelation's peak near one period (±10 %) gives a first estimate; the
+    peak near k periods (k about half the revolutions recorded), searched within the
+    first estimate's resolution, refines it k-fold without aliasing to another multiple.
+    """
+    key = "travel" if "travel" in pb.meas else next(iter(pb.meas))
+    x = pb.meas[key] - pb.meas[key].mean()
+
+    def corr(lag: int) -> float:
+        a, b = x[:-lag], x[lag:]
+        return float(a @ b / (np.sqrt((a @ a) * (b @ b)) or 1.0))
+
+    def peak(lo: int, hi: int) -> float:
+        lags = np.arange(max(lo, 1), min(hi, x.size - 10) + 1)
+        c = np.array([corr(int(g)) for g in lags])
+        i = int(np.argmax(c))
+        if 0 < i < c.size - 1:  # parabolic refinement between samples
+            den = c[i - 1] - 2 * c[i] + c[i + 1]
+            return float(lags[i] + (0.5 * (c[i - 1] - c[i + 1]) / den if den < 0 else 0.0))
+        return float(lags[i])
+
+    p0 = pb.period_s * pb.rate_hz
+    p1 = peak(int(0.9 * p0), int(1.1 * p0 + 1))
+    k = max(1, int(pb.t[-1] / pb.period_s) // 2)
+    if k > 1:
+        pk = peak(int(k * p1 - 2 * k), int(k * p1 + 2 * k + 1))
+        p1 = pk / k
+    return float(p0 / p1)
 
 
 def make_problem(rec: Recording, run, sim_dt_s: float | None = None) -> Problem:
@@ -190,8 +206,8 @@ def evaluate(pb: Problem, run, offset_s: float, sim=None, upto_s: float | None =
     return Evaluation(out, aux, offset_s)
 
 
-def align(pb: Problem, run, upto_s: float | None = None) -> float:
-    """Coarse offset in [0, P): best least-squares match of measured to simulated, all offsets at once (FFT)."""
+def align(pb: Problem, run, upto_s: float | None = None) -> tuple[float, object]:
+    """Coarse offset in [0, P) (best least-squares match, all offsets at once by FFT), and the simulation used."""
     upto = float(pb.t[-1] if upto_s is None else upto_s)
     res = simulate_run(run, pb.sim_duration(1.05 * pb.period_s, upto), pb.sim_dt_s)
     st = np.asarray(res.t)
@@ -215,7 +231,7 @@ def align(pb: Problem, run, upto_s: float | None = None) -> float:
         a, b, c = sse[k0 - 1], sse[k0], sse[k0 + 1]
         den = a - 2 * b + c
         frac = 0.5 * (a - c) / den if den > 0 else 0.0
-    return (k0 + frac) / pb.rate_hz
+    return (k0 + frac) / pb.rate_hz, res
 
 
 LEAD_S = 1.0
@@ -244,6 +260,8 @@ class Fit:
     fixed: dict[str, object]
     evaluation: Evaluation | None = None
     seconds: float = 0.0
+    at_bound: tuple[str, ...] = ()
+    """effect parameters that ended on a bound of their range: the effect wants to be something else"""
 
 
 def _to_u(p: Param, x: float) -> float:
@@ -270,8 +288,8 @@ def free_params(pb: Problem) -> list[Param]:
     return out
 
 
-def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30) -> Fit:
-    t0 = _time.perf_counter()
+def _space(pb: Problem, effects: tuple[str, ...], obs: Observed):
+    """Free + effect parameters of a candidate, its fixed values, and the run for a set of values."""
     fixed: dict[str, object] = {}
     params: list[Param] = list(free_params(pb))
     expanders = []
@@ -288,12 +306,47 @@ def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30
             vals = ex(vals, pb.run)
         return pb.run.with_values(vals) if vals else pb.run
 
+    return params, fixed, run_with
+
+
+def screen(pb: Problem, effect: str, obs: Observed, base: "Fit") -> float:
+    """Cheap promise of a candidate: one simulation at its initial parameters.
+
+    The training residual's best reduction along the direction the effect moves the
+    response (a line search on r_base + a·d, d = r_probe − r_base); for an effect
+    without parameters, the reduction it gives as it is.
+    """
+    params, _, run_with = _space(pb, (effect,), obs)
+    train = pb.train
+    t_train = float(pb.t[train][-1])
+    run = run_with({**{p.path: p.init for p in params}, **{k: v for k, v in base.values.items()}})
+    off, sim = align(pb, run, t_train)
+    ev = evaluate(pb, run, off, sim=sim)
+    keys = list(pb.meas)
+    rb = np.concatenate([(pb.meas[k] - base.evaluation.sim[k])[train] / pb.scale[k] for k in keys])
+    rp = np.concatenate([(pb.meas[k] - ev.sim[k])[train] / pb.scale[k] for k in keys])
+    sse0 = float(rb @ rb)
+    if not [p for p in params if p.path not in base.values]:
+        return 1.0 - float(rp @ rp) / sse0
+    d = rp - rb
+    dd = float(d @ d)
+    if dd == 0.0:
+        return 0.0
+    a = -float(rb @ d) / dd
+    r = rb + a * d
+    return 1.0 - float(r @ r) / sse0
+
+
+def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30) -> Fit:
+    t0 = _time.perf_counter()
+    params, fixed, run_with = _space(pb, effects, obs)
+
     init_vals = {p.path: p.init for p in params}
     run0 = run_with(init_vals)
     train, test = pb.train, pb.test
     t_train = float(pb.t[train][-1])
     # each candidate aligns afresh: an effect may move the response in time (enveloping, lag, speed)
-    off = align(pb, run0, t_train)
+    off, _ = align(pb, run0, t_train)
     half = 2.0 / pb.rate_hz + (0.05 if "speed_error" in effects else 0.02) * pb.period_s
     off_lo, off_hi = off - half, off + half
     keys = list(pb.meas)
@@ -318,7 +371,7 @@ def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30
             return np.full(int(train.sum()) * len(keys), 1e3)
 
     sol = least_squares(fun, u0, bounds=(0.0, 1.0), diff_step=1e-3, x_scale=1.0, max_nfev=max_nfev,
-                        xtol=1e-6, ftol=1e-8)
+                        xtol=1e-5, ftol=1e-6)
     vals, offset = unpack(sol.x)
     r_test, ev = residual(vals, offset, test)
     r_train = sol.fun
@@ -342,7 +395,10 @@ def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30
     ic = n * math.log(max(test_cost**2, 1e-300)) + k * math.log(n)
     per = {key: rmse(pb.meas[key][test], ev.sim[key][test]) for key in keys}
     per_train = {key: rmse(pb.meas[key][train], ev.sim[key][train]) for key in keys}
-    return Fit(effects, vals, std, offset, per_train, per, test_cost, k, ic, fixed, ev, _time.perf_counter() - t0)
+    free = set(getattr(pb.run, "free", []) or [])
+    pinned = tuple(p.path for p, u in zip(params, sol.x[:-1]) if p.path not in free and (u < 2e-3 or u > 1 - 2e-3))
+    return Fit(effects, vals, std, offset, per_train, per, test_cost, k, ic, fixed, ev, _time.perf_counter() - t0,
+               pinned)
 
 
 # --- the whole analysis -----------------------------------------------------------
@@ -351,9 +407,14 @@ def noise_level(pb: Problem, ev: Evaluation, mask: np.ndarray) -> float:
     """Scaled noise std of the stacked residual, from the measurement's own high-frequency content."""
     sig = []
     for k in pb.meas:
-        r = (pb.meas[k] - ev.sim[k]) / pb.scale[k]
+        r = ((pb.meas[k] - ev.sim[k]) / pb.scale[k])[mask]
         sig.append(min(_diff_noise(r, d) for d in (1, 2, 3)))
-    return float(np.sqrt(np.mean(np.square(sig))))
+    return max(float(np.sqrt(np.mean(np.square(sig)))), NOISE_FLOOR_SCALED)
+
+
+NOISE_FLOOR_SCALED = 1e-3
+"""Noise floor, as a fraction of each channel's std: a noiseless recording (a simulation's own
+output) is compared at this resolution, not at the integrator's."""
 
 
 def _diff_noise(r: np.ndarray, order: int) -> float:
@@ -410,17 +471,22 @@ def discover(pb: Problem, progress: Callable[[str], None] | None = None, candida
         result["time_s"] = _time.perf_counter() - t_start
         return result
     names = list(candidates or LIBRARY)
+    promise = {}
+    for e in names:
+        say(f"{pb.path}: screening {e}")
+        promise[e] = screen(pb, e, obs, base)
+    shortlist = sorted(names, key=lambda e: -promise[e])[:SHORTLIST]
+    result["screening"] = promise
     fits = []
-    for i, e in enumerate(names):
-        say(f"{pb.path}: candidate {e} ({i + 1}/{len(names)})")
+    for i, e in enumerate(shortlist):
+        say(f"{pb.path}: fitting {e} ({i + 1}/{len(shortlist)}, promise {100 * promise[e]:.0f} %)")
         fits.append(fit(pb, (e,), obs, max_nfev))
 
     def good(f: Fit) -> bool:
-        return f.test_cost < (1 - MIN_GAIN) * base.test_cost and f.ic < base.ic
+        return f.test_cost < (1 - MIN_GAIN) * base.test_cost and f.ic < base.ic and not f.at_bound
 
     def done(f: Fit) -> bool:
-        left = M.structure(f.test_cost, sigma)
-        return left <= NOISE_STRUCTURE_RATIO * sigma or left <= EXPLAINED_REMAINDER * base_struct * 0.5
+        return M.structure(f.test_cost, sigma) <= EXPLAINED_LEFT * sigma
 
     ranked = sorted([f for f in fits if good(f)], key=lambda f: f.ic)
     if ranked and not done(ranked[0]):
@@ -431,11 +497,7 @@ def discover(pb: Problem, progress: Callable[[str], None] | None = None, candida
         ranked = sorted([f for f in fits if good(f)], key=lambda f: f.ic)
     result["fits"] = fits
     best = ranked[0] if ranked else None
-    if best is not None:
-        left = M.structure(best.test_cost, sigma)
-        explained = left <= NOISE_STRUCTURE_RATIO * sigma or left <= EXPLAINED_REMAINDER * base_struct
-    else:
-        explained = False
+    explained = best is not None and done(best)
     result["ranked"] = ranked
     result["verdict"] = "explained" if explained else "unexplained"
     result["best"] = best if explained else None

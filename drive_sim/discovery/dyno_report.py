@@ -3,8 +3,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 
 def public(result: dict) -> dict:
     """The JSON part of a dyno result (drops the fitted model objects)."""

@@ -82,6 +82,8 @@ def _parse_header(path: Path, name: str) -> tuple[str, str] | None:
     unit = (m.group("unit") or m.group("suffix") or "").strip().lower()
     if base == "timestamp":
         return ("timestamp", "iso")
+    if base == "t":
+        base = "time"  # the plant's own CSV output (`t_s`)
     if base not in _QUANTITIES:
         # `travel_velocity_m_s`-like or voltage columns: not ours
         return None

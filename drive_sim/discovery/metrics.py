@@ -48,7 +48,10 @@ def fit_metrics(t: np.ndarray, meas: np.ndarray, sim: np.ndarray, rev: np.ndarra
         peaks_m += [meas[sel].max(), meas[sel].min()]
         peaks_s += [sim[sel].max(), sim[sel].min()]
     pe = rmse(np.array(peaks_m), np.array(peaks_s)) if peaks_m else float("nan")
+    tops = np.array(peaks_s[0::2]) - np.array(peaks_m[0::2]) if peaks_m else np.array([np.nan])
+    bottoms = np.array(peaks_s[1::2]) - np.array(peaks_m[1::2]) if peaks_m else np.array([np.nan])
     return {
+        "peak_high_bias": float(np.mean(tops)), "peak_low_bias": float(np.mean(bottoms)),
         "rmse": rmse(meas, sim), "nrmse": rmse(meas, sim) / span,
         "velocity_rmse": rmse(vm, vs), "velocity_nrmse": rmse(vm, vs) / vspan,
         "peak_rmse": pe, "peak_nrmse": pe / span,

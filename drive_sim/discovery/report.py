@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from . import metrics as M
-from .discover import Fit, Problem, characterise, metrics_for, revolutions
+from .discover import EXPLAINED_LEFT, Fit, Problem, characterise, metrics_for, revolutions
 from .effects import LIBRARY
 
 
@@ -40,6 +40,9 @@ def file_report(pb: Problem, res: dict) -> dict:
                      "rmse_by_channel": base.test_rmse, "free_parameters": _free(base, free),
                      "metrics": metrics_for(pb, base.evaluation, test),
                      "residual": characterise(pb, base.evaluation, test)},
+        "screening": {"promise": res.get("screening", {}),
+                      "note": "training-residual reduction along each effect's direction from one simulation; "
+                              "the most promising are fitted in full"},
         "candidates": [{"effects": list(f.effects), "heldout_cost": f.test_cost, "ic": f.ic,
                         "gain": 1 - f.test_cost / base.test_cost, "parameters": _params(f, free)[0],
                         "seconds": f.seconds} for f in res["fits"]],
@@ -49,7 +52,7 @@ def file_report(pb: Problem, res: dict) -> dict:
     if res["verdict"] == "explained":
         best = res["best"]
         for f in [best] + [g for g in res["ranked"] if g is not best and
-                           M.structure(g.test_cost, sigma) <= M.structure(best.test_cost, sigma) * 1.5 + 0.5 * sigma]:
+                           M.structure(g.test_cost, sigma) <= EXPLAINED_LEFT * sigma]:
             vals, std = _params(f, free)
             out["findings"].append({
                 "effect": "+".join(f.effects), "effects": list(f.effects), "parameters": vals, "uncertainty": std,
@@ -194,7 +197,13 @@ def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None
         for ch, mm in m.items():
             lines.append(f"| {ch} | {1e3 * mm['rmse']:.2f} | {mm['nrmse']:.3f} | {1e3 * mm['velocity_rmse']:.1f} | "
                          f"{1e3 * mm['peak_rmse']:.2f} |")
-        bumps = next(iter(m.values()))["per_bump"]
+        first = next(iter(m.values()))
+        hi, lo = first["peak_high_bias"], first["peak_low_bias"]
+        lines.append("")
+        lines.append(f"The baseline's per-revolution maxima are {1e3 * abs(hi):.2f} mm "
+                     f"{'too high' if hi > 0 else 'too low'} and its minima {1e3 * abs(lo):.2f} mm "
+                     f"{'too high' if lo > 0 else 'too low'} on average ({next(iter(m))}).")
+        bumps = first["per_bump"]
         lines.append("")
         lines.append("Per bump (baseline RMSE): " + ", ".join(
             f"cam {p['cam']} ({1e3 * p['height_m']:.0f} mm) {1e3 * p['rmse']:.2f} mm" for p in bumps) + ".")

@@ -8,12 +8,12 @@ The real-time factor is simulated time per wall time at the default step.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
 from drive_sim.plant.config import load_run
 from drive_sim.plant.simulate import DEFAULT_DT_S, simulate
+from plc.bench import print_figures
 
 EXAMPLES = Path(__file__).parent / "examples"
 
@@ -43,9 +43,5 @@ def main(argv: list[str]) -> int:
         "dt_s": DEFAULT_DT_S,
         "targets": {"point_steps_per_s": 200_000, "area180_steps_per_s": 50_000},
     }
-    if args.json:
-        print(json.dumps(figures, indent=2))
-    else:
-        for key, value in figures.items():
-            print(f"{key:28s} {value}")
+    print_figures(figures, args.json)
     return 0

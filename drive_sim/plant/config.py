@@ -10,28 +10,17 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from drive_sim.yamlconfig import ConfigError
+from plc.yamlfile import YamlDoc
 
 G = 9.81
 """Gravity [m/s²], used only for the static tire load N_eq."""
 
 
-class RunFileError(ValueError):
+class RunFileError(ConfigError):
     """A run file that cannot be used: carries `file`, `line` and `field`."""
-
-    def __init__(self, file: str, line: int | None, field: str, message: str):
-        self.file, self.line, self.field, self.message = file, line, field, message
-        where = f"{file}:{line}" if line is not None else file
-        super().__init__(f"{where}: {field}: {message}")
-
-
-class _LocatedError(ValueError):
-    """A whole-run check that knows which field it is about (`loc`, as pydantic spells it)."""
-
-    def __init__(self, loc: tuple, message: str):
-        super().__init__(message)
-        self.loc = loc
 
 
 class _Model(BaseModel):
@@ -343,14 +332,14 @@ class RunConfig(_Model):
             try:
                 value = self.get_value(path)
             except (KeyError, AttributeError, IndexError, ValueError):
-                raise _LocatedError(("free",), f"{path!r} names no parameter of this run") from None
+                raise ValueError(f"free: {path!r} names no parameter of this run") from None
             if not isinstance(value, (int, float)) or isinstance(value, bool):
-                raise _LocatedError(("free",), f"{path!r} is not a number")
+                raise ValueError(f"free: {path!r} is not a number")
         circumference = 2 * 3.141592653589793 * self.drum.radius_m
         for i, cam in enumerate(self.cams):
             if cam.s0_m + cam.length_m > circumference:
-                raise _LocatedError(("cams", i), f"ends at {cam.s0_m + cam.length_m:.3f} m, beyond the "
-                                    f"drum circumference {circumference:.3f} m")
+                raise ValueError(f"cams.{i}: ends at {cam.s0_m + cam.length_m:.3f} m, beyond the "
+                                 f"drum circumference {circumference:.3f} m")
         return self
 
     def get_value(self, path: str) -> Any:
@@ -381,79 +370,19 @@ class RunConfig(_Model):
         return RunConfig.model_validate(data)
 
 
-# --- loading with line numbers ------------------------------------------------------
+# --- loading ------------------------------------------------------------------------
 
-class _LineLoader(yaml.SafeLoader):
-    """SafeLoader that remembers the line of every mapping key and sequence item."""
-
-
-def _construct_mapping(loader: _LineLoader, node: yaml.MappingNode) -> dict:
-    mapping = {}
-    for key_node, value_node in node.value:
-        key = loader.construct_object(key_node, deep=True)
-        mapping[key] = loader.construct_object(value_node, deep=True)
-        loader.lines[(id(mapping), key)] = key_node.start_mark.line + 1
-    loader.lines[(id(mapping), None)] = node.start_mark.line + 1
-    loader.keep.append(mapping)
-    return mapping
-
-
-_LineLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-
-
-def _line_of(data: Any, loc: tuple, lines: dict) -> int | None:
-    line = lines.get((id(data), None))
-    node = data
-    for part in loc:
-        if isinstance(node, dict) and part in node:
-            line = lines.get((id(node), part), line)
-            node = node[part]
-        elif isinstance(node, list) and isinstance(part, int) and part < len(node):
-            node = node[part]
-            line = lines.get((id(node), None), line)
-        else:
-            break
-    return line
+_UNION_TAGS = ("quarter_car", "front_fork", "swingarm", "LinearSpring", "TableSpring", "LinearDamper", "TableDamper")
+"""The rig discriminator's values and the spring/damper union members, as pydantic names them in a location."""
 
 
 def parse_run(text: str, file: str = "<string>") -> RunConfig:
     """Validate run-file YAML text; errors name `file`, line and field."""
-    loader = _LineLoader(text)
-    loader.lines, loader.keep = {}, []
-    try:
-        data = loader.get_single_data()
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise RunFileError(file, mark.line + 1 if mark else None, "<yaml>", str(exc)) from None
-    finally:
-        loader.dispose()
-    if not isinstance(data, dict):
-        raise RunFileError(file, 1, "<root>", "expected a mapping with rig, drum, cams, sensor")
-    try:
-        return RunConfig.model_validate(data)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        located = err.get("ctx", {}).get("error")
-        if isinstance(located, _LocatedError):
-            err = {"loc": located.loc, "msg": str(located), "type": "value_error"}
-        # Drop the tagged-union and left-to-right-union selectors from the location.
-        loc = tuple(p for p in err["loc"] if p not in ("quarter_car", "front_fork", "swingarm",
-                                                       "LinearSpring", "TableSpring",
-                                                       "LinearDamper", "TableDamper"))
-        if err["type"] in ("union_tag_invalid", "union_tag_not_found"):
-            loc += ("type",)
-        field = ".".join(str(p) for p in loc) or "<root>"
-        msg = err["msg"]
-        if "input" in err and err["type"] != "missing" and not isinstance(err["input"], (dict, list)):
-            msg += f" (got {err['input']!r})"
-        raise RunFileError(file, _line_of(data, loc, loader.lines), field, msg) from None
+    doc = YamlDoc(text, file, RunFileError)
+    return doc.validate(RunConfig, doc.data, tags=_UNION_TAGS)
 
 
 def load_run(path: str | Path) -> RunConfig:
     """Read and validate a YAML run file (SPEC §6)."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise RunFileError(str(path), None, "<file>", f"cannot read: {exc.strerror}") from None
-    return parse_run(text, str(path))
+    doc = YamlDoc.load(path, RunFileError)
+    return doc.validate(RunConfig, doc.data, tags=_UNION_TAGS)

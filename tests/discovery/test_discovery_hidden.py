@@ -6,10 +6,13 @@ randomised suite (10 s at 1 kHz, every speed) is `camdrum bench discovery`.
 """
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from drive_sim.discovery.discover import discover, make_problem
 from drive_sim.discovery.effects import LIBRARY
+from drive_sim.discovery.report import file_report
 from drive_sim.discovery.synthetic import make_case
 from drive_sim.plant.config import RunConfig
 
@@ -24,12 +27,12 @@ TOLERANCE = {
 def _run(hidden: str, seed: int, **kw):
     case = make_case(hidden, seed, duration_s=kw.pop("duration_s", 1.6), speed_kmh=kw.pop("speed_kmh", 35.0), **kw)
     pb = make_problem(case.recording(), RunConfig.model_validate(case.run))
-    return case, discover(pb)
+    return case, discover(pb), pb
 
 
 @pytest.mark.parametrize("effect", list(LIBRARY))
 def test_hidden_effect_is_named_and_its_parameter_recovered(effect):
-    case, res = _run(effect, seed=11)
+    case, res, _ = _run(effect, seed=11)
     assert res["verdict"] == "explained", [(f.effects, f.test_cost) for f in res["fits"]]
     best = res["best"]
     assert best.effects == (effect,)
@@ -41,13 +44,48 @@ def test_hidden_effect_is_named_and_its_parameter_recovered(effect):
 
 @pytest.mark.parametrize("seed", [21, 22])
 def test_null_case_is_none(seed):
-    _, res = _run("none", seed)
+    _, res, _ = _run("none", seed)
     assert res["verdict"] == "none"
     assert res["best"] is None
 
 
 @pytest.mark.parametrize("cause", ["drum_runout", "unlisted_obstacle"])
 def test_out_of_library_cause_is_unexplained(cause):
-    _, res = _run(cause, seed=31)
+    case, res, pb = _run(cause, seed=31)
     assert res["verdict"] == "unexplained"
     assert res["best"] is None
+    where = file_report(pb, res)["where"]
+    if cause == "unlisted_obstacle":
+        # the structure sits at the obstacle, or in the ringing just after it
+        at = math.degrees(case.truth["obstacle_s0_m"] / case.run["drum"]["radius_m"])
+        assert (where["drum_angle_deg"][0] - at) % 360.0 < 60.0
+    else:
+        # a runout is once per revolution: the lowest drum orders carry it
+        assert min(where["drum_orders"]) < 1.5
+
+
+def test_free_parameter_of_the_run_file_is_fitted_in_the_baseline():
+    """The run file marks the tire stiffness free and states it 30 % too high: the baseline fit
+    recovers it, and what is left is noise (`none`), not an effect."""
+    case = make_case("none", 41, duration_s=1.6, speed_kmh=35.0)
+    true_k = case.run["rig"]["tire"]["k_N_per_m"]
+    case.run["rig"]["tire"]["k_N_per_m"] = 1.3 * true_k
+    case.run["free"] = ["rig.tire.k_N_per_m"]
+    res = discover(make_problem(case.recording(), RunConfig.model_validate(case.run)))
+    assert res["baseline_fit"].values["rig.tire.k_N_per_m"] == pytest.approx(true_k, rel=0.05)
+    assert res["verdict"] == "none"
+
+
+def test_fit_never_sees_the_held_out_revolutions():
+    """Corrupting only the held-out part changes the score, not the fitted parameter."""
+    from drive_sim.discovery.discover import fit
+
+    case = make_case("coulomb_friction", 51, duration_s=1.6, speed_kmh=35.0)
+    pb = make_problem(case.recording(), RunConfig.model_validate(case.run))
+    obs = pb.observed()
+    clean = fit(pb, ("coulomb_friction",), obs)
+    pb.meas["travel"] = pb.meas["travel"] + 0.005 * pb.test
+    dirty = fit(pb, ("coulomb_friction",), obs)
+    path = "effects.coulomb_friction.F_c_N"
+    assert dirty.values[path] == pytest.approx(clean.values[path], rel=1e-6)
+    assert dirty.test_rmse["travel"] > 2 * clean.test_rmse["travel"]

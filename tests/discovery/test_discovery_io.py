@@ -1,7 +1,6 @@
 """Reading recordings: units, ISO timestamps, trimming, and errors that name file, line and column."""
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest

@@ -4,7 +4,7 @@ from __future__ import annotations
 import pytest
 
 from networks.main_job import build_session
-from networks.test_program import TestProgram
+from networks.program_file import TestProgram
 from plc.tags import TagTable
 from networks.program import tags_path
 

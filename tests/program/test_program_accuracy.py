@@ -11,7 +11,7 @@ import pytest
 
 from drive_sim.plant_api import KMH_PER_DRUM_HZ, SUPPLY_HZ_PER_DRUM_HZ
 from drive_sim.profile import Role, load_profile
-from networks.test_program import PRESET_SPEEDS_KMH, supply_hz_for
+from networks.program_file import PRESET_SPEEDS_KMH, supply_hz_for
 
 THESIS_KMH = 0.01
 

@@ -184,12 +184,14 @@ def test_interlocks_under_random_actions(h, tags, scenario):
             if event[1] * 1e9 > NO_RESPONSE_NS + STOP_BOUND_NS:
                 assert cpu.read("Comm_Fault") or not was_running and cpu.read("Comm_Error_Count") > 0
     run_for(1.0)
+    checked_until = cpu.now_ns
+    run_for(STOP_BOUND_NS / 1e9)  # a trigger in the last scans still gets its bound to reach the wire
     for what in sorted(seen):
         note_event(what)
 
     # (1) each trigger got a stop write on the drive within the bound (unless the cable was out).
     for t in trigger_times:
-        if offline_near(t, t + STOP_BOUND_NS):
+        if t > checked_until or offline_near(t, t + STOP_BOUND_NS):
             continue
         assert any(t <= a <= t + STOP_BOUND_NS for a in wire.stops), (t, wire.stops[-5:])
     # (5) on the wire, frames never overlap: each arrives after the previous transaction's shortest time.

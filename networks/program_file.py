@@ -17,10 +17,11 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from drive_sim.plant_api import KMH_PER_DRUM_HZ, SUPPLY_HZ_PER_DRUM_HZ
+from plc.errors import ConfigError
+from plc.yamlfile import YamlDoc
 
 PRESET_SPEEDS_KMH = (12.0, 18.0, 20.0, 25.0, 35.0, 40.0, 45.0)
 """The seven program speeds; the drive stores one preset frequency for each (thesis §3.6)."""
@@ -74,48 +75,15 @@ class TestProgram(BaseModel):
         return self.cycles * sum(s.rotations for s in self.steps)
 
 
-class ProgramFileError(ValueError):
+class ProgramFileError(ConfigError):
     """A test program file that does not validate: names the file, line and field."""
 
-
-def _line_of(text: str, loc: tuple) -> int | None:
-    """Line of the YAML node at pydantic location `loc` (1-based), if it can be found."""
-    node = yaml.compose(text)
-    line = None
-    for key in loc:
-        if node is None:
-            break
-        if isinstance(node, yaml.MappingNode):
-            nxt = next((v for k, v in node.value if k.value == key), None)
-            if nxt is None:
-                break
-            line = next(k for k, v in node.value if k.value == key).start_mark.line + 1
-            node = nxt
-        elif isinstance(node, yaml.SequenceNode) and isinstance(key, int) and key < len(node.value):
-            node = node.value[key]
-            line = node.start_mark.line + 1
-        else:
-            break
-    return line
+    field_format = " field {}:"
 
 
 def parse_program(text: str, source: str = "<string>") -> TestProgram:
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        line = mark.line + 1 if mark else "?"
-        raise ProgramFileError(f"{source}:{line}: not valid YAML: {e}") from None
-    if not isinstance(data, dict):
-        raise ProgramFileError(f"{source}:1: expected a mapping with name and steps")
-    try:
-        return TestProgram.model_validate(data)
-    except ValidationError as e:
-        err = e.errors()[0]
-        loc = tuple(err["loc"])
-        field = ".".join(str(p) for p in loc) or "(top)"
-        line = _line_of(text, loc) or 1
-        raise ProgramFileError(f"{source}:{line}: field {field}: {err['msg']}") from None
+    doc = YamlDoc(text, source, ProgramFileError)
+    return doc.validate(TestProgram, doc.data)
 
 
 def load_program(name_or_path: str | Path) -> TestProgram:
@@ -126,8 +94,8 @@ def load_program(name_or_path: str | Path) -> TestProgram:
     shipped = resources.files("networks") / "programs" / f"{name_or_path}.yaml"
     if shipped.is_file():
         return parse_program(shipped.read_text(), f"networks/programs/{name_or_path}.yaml")
-    raise ProgramFileError(f"{name_or_path}: no such program file, and no shipped program of that name "
-                           f"(shipped: {', '.join(shipped_programs())})")
+    raise ProgramFileError("no such program file, and no shipped program of that name "
+                           f"(shipped: {', '.join(shipped_programs())})", str(name_or_path))
 
 
 def shipped_programs() -> list[str]:
