@@ -5,7 +5,8 @@
   at the default 10 ms cycle, untraced;
 - run_10k_rotations_s: wall time of `camdrum run bench_10k` (10,000 rotations
   over the seven speeds, about 5,200 s of drum time) at a 50 ms virtual cycle,
-  the stand-in stepped once per cycle, untraced. Target <= 60 s.
+  with the main job's default plant (the suspension on the drum, coupled every
+  10 ms), untraced. Target <= 60 s.
 """
 from __future__ import annotations
 
@@ -40,7 +41,8 @@ def run_10k(out_dir: str) -> dict:
         summary = json.load(f)
     return {"run_10k_rotations_s": round(wall, 2), "run_10k_cpu_s": round(cpu, 2), "exit_code": code,
             "rotations": summary["rotations"], "plc_time_s": summary["plc_time_s"],
-            "realtime_factor": round(summary["plc_time_s"] / wall, 1), "cycle_ms": BENCH_CYCLE_MS}
+            "realtime_factor": round(summary["plc_time_s"] / wall, 1), "cycle_ms": BENCH_CYCLE_MS,
+            "plant": (summary.get("plant") or {}).get("kind")}
 
 
 def main(argv: list[str]) -> int:

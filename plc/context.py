@@ -6,9 +6,13 @@ per-access cost for tracing at all.
 """
 from __future__ import annotations
 
+import struct
 from typing import Any, Callable
 
 from plc.tags import Symbols
+
+_Slot = tuple[bytearray, int, int, Callable | None, Callable | None]
+"""A bound tag: its buffer, byte offset, bit mask (0 unless Bool), struct unpack_from and pack_into."""
 
 
 class ScanContext:
@@ -22,8 +26,7 @@ class ScanContext:
 
     def __init__(self, symbols: Symbols, stop: Callable[[str], None]) -> None:
         self._symbols = symbols
-        self._get: dict[str, Callable[[], Any]] = {}
-        self._set: dict[str, Callable[[Any], None]] = {}
+        self._slots: dict[str, _Slot] = {}
         self._stop = stop
         self.now_ns = 0
         self.now_ms = 0
@@ -34,23 +37,43 @@ class ScanContext:
     def initial_call(self) -> bool:
         return self.first_scan
 
-    def _bind(self, name: str) -> tuple[Callable[[], Any], Callable[[Any], None]]:
+    def _bind(self, name: str) -> _Slot:
         acc = self._symbols.accessor(name)
-        self._get[name], self._set[name] = acc.get, acc.set
-        return acc.get, acc.set
+        a, fmt = acc.address, acc.dtype.fmt
+        st = struct.Struct(fmt) if fmt else None
+        slot = self._slots[name] = (self._symbols.memory.areas[a.key], a.byte,
+                                    0 if a.bit is None else 1 << a.bit,
+                                    st and st.unpack_from, st and st.pack_into)
+        return slot
 
-    # The accessors never raise KeyError, so a KeyError here means "not bound yet".
+    # The memory access is done here, not through the accessor's closures: one
+    # Python frame per access instead of two is most of the scan's cost saved.
     def __getitem__(self, name: str) -> Any:
         try:
-            return self._get[name]()
+            buf, off, mask, unpack, _ = self._slots[name]
         except KeyError:
-            return self._bind(name)[0]()
+            buf, off, mask, unpack, _ = self._bind(name)
+        if mask:
+            return buf[off] & mask != 0
+        return unpack(buf, off)[0]
 
     def __setitem__(self, name: str, value: Any) -> None:
         try:
-            self._set[name](value)
+            buf, off, mask, _, pack = self._slots[name]
         except KeyError:
-            self._bind(name)[1](value)
+            buf, off, mask, _, pack = self._bind(name)
+        if mask:
+            if value is True:
+                buf[off] |= mask
+            elif value is False:
+                buf[off] &= ~mask
+            else:                           # 1, 0 or a refusal: the accessor's checked write
+                self._symbols.accessor(name).set(value)
+        else:
+            try:
+                pack(buf, off, value)
+            except (struct.error, OverflowError, TypeError):
+                self._symbols.accessor(name).set(value)     # raises the RangeError naming the tag
 
     def external(self, key: str, poll: Callable[[], Any]) -> Any:
         """A result from outside the program (a Modbus reply): `poll()` live, the record in replay.
@@ -77,7 +100,6 @@ class TracingContext(ScanContext):
     def __init__(self, symbols: Symbols, stop: Callable[[str], None]) -> None:
         super().__init__(symbols, stop)
         self.replay: Callable[[str], Any] | None = None
-        self._both: dict[str, tuple[Callable[[], Any], Callable[[Any], None]]] = {}
         self.reads: dict[str, Any] = {}
         self.writes: dict[str, Any] = {}
         self.externals: list[list[Any]] = []
@@ -85,21 +107,35 @@ class TracingContext(ScanContext):
     def begin_network(self) -> None:
         self.reads, self.writes, self.externals = {}, {}, []
 
+    # The access is repeated here rather than delegated to ScanContext's: the extra
+    # call per access would cost a fifth of a traced scan.
     def __getitem__(self, name: str) -> Any:
         try:
-            value = self._get[name]()
+            buf, off, mask, unpack, _ = self._slots[name]
         except KeyError:
-            value = self._bind(name)[0]()
-        self.reads[name] = value
+            buf, off, mask, unpack, _ = self._bind(name)
+        value = self.reads[name] = buf[off] & mask != 0 if mask else unpack(buf, off)[0]
         return value
 
     def __setitem__(self, name: str, value: Any) -> None:
         try:
-            get, set_ = self._both[name]
+            buf, off, mask, unpack, pack = self._slots[name]
         except KeyError:
-            get, set_ = self._both[name] = self._bind(name)
-        set_(value)
-        self.writes[name] = get()          # as stored: a Real rounded to single precision
+            buf, off, mask, unpack, pack = self._bind(name)
+        if mask:
+            if value is True:
+                buf[off] |= mask
+            elif value is False:
+                buf[off] &= ~mask
+            else:
+                self._symbols.accessor(name).set(value)
+            self.writes[name] = buf[off] & mask != 0
+        else:
+            try:
+                pack(buf, off, value)
+            except (struct.error, OverflowError, TypeError):
+                self._symbols.accessor(name).set(value)
+            self.writes[name] = unpack(buf, off)[0]      # as stored: a Real rounded to single
 
     def external(self, key: str, poll: Callable[[], Any]) -> Any:
         result = self.replay(key) if self.replay is not None else poll()

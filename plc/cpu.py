@@ -17,6 +17,7 @@ the outputs to their safe values and writes them to the driver at once.
 """
 from __future__ import annotations
 
+import math
 from collections import deque
 from pathlib import Path
 from typing import Any, Callable
@@ -32,6 +33,8 @@ from plc.trace import Recorder, TraceWriter, encode
 
 CLOCK_PERIODS_MS = (100, 200, 400, 500, 800, 1000, 1600, 2000)
 """Clock memory bits 0..7: 10, 5, 2.5, 2, 1.25, 1, 0.625, 0.5 Hz."""
+CLOCK_STEP_NS = math.gcd(*CLOCK_PERIODS_MS) * 1_000_000 // 2
+"""50 ms: every half period is a multiple of it, so the clock byte is constant within one step."""
 
 FIRST_SCAN, DIAG_STATUS_UPDATE, ALWAYS_TRUE, ALWAYS_FALSE = 0x01, 0x02, 0x04, 0x08
 
@@ -64,6 +67,8 @@ class CPU:
         self._forced_in: tuple[tuple[Callable, Any], ...] = ()
         self._forced_out: tuple[tuple[Callable, Any], ...] = ()
         self._t0 = 0
+        self._clock_step: int | None = None
+        self._clock_byte = 0
         self._deadline = 0
         self._retained = [(t.location.key, t.location.bytes_span()) for t in tags if t.retain]
         self._safe = [self._writable(target, value, "safe_outputs")
@@ -87,6 +92,7 @@ class CPU:
         self._started = True
         t = self.clock.now_ns()
         self._t0 = self._deadline = t
+        self._clock_step = None
         kept = [(key, span, bytes(self.memory.areas[key][span.start:span.stop]))
                 for key, span in self._retained]
         for buf in self.memory.areas.values():
@@ -219,15 +225,17 @@ class CPU:
             except Exception as exc:
                 return records, (exc, net)
             finally:
-                if traced and (ctx.reads or ctx.writes or ctx.externals):
-                    entry: dict[str, Any] = {"n": net.number if block is None else f"{block}.{net.number}"}
-                    if ctx.reads:
-                        entry["r"] = ctx.reads
-                    if ctx.writes:
-                        entry["w"] = ctx.writes
-                    if ctx.externals:
-                        entry["x"] = encode(ctx.externals)
-                    records.append(entry)
+                if traced:
+                    reads, writes, externals = ctx.reads, ctx.writes, ctx.externals
+                    if reads or writes or externals:
+                        entry: dict[str, Any] = {"n": net.number if block is None else f"{block}.{net.number}"}
+                        if reads:
+                            entry["r"] = reads
+                        if writes:
+                            entry["w"] = writes
+                        if externals:
+                            entry["x"] = encode(externals)
+                        records.append(entry)
         return records, None
 
     def _fail(self, exc: Exception, net: Network | None) -> None:
@@ -261,12 +269,16 @@ class CPU:
             self._m[cfg.system_memory_byte] = ALWAYS_TRUE | (FIRST_SCAN if first else 0)
         if cfg.clock_memory_byte is not None:
             e = t - self._t0
-            byte = 0
-            for bit, period in enumerate(CLOCK_PERIODS_MS):
-                p = period * 1_000_000
-                if e % p >= p // 2:     # low for the first half period after STARTUP, then 1:1
-                    byte |= 1 << bit
-            self._m[cfg.clock_memory_byte] = byte
+            step = e // CLOCK_STEP_NS
+            if step != self._clock_step:
+                self._clock_step = step
+                byte = 0
+                for bit, period in enumerate(CLOCK_PERIODS_MS):
+                    p = period * 1_000_000
+                    if e % p >= p // 2:     # low for the first half period after STARTUP, then 1:1
+                        byte |= 1 << bit
+                self._clock_byte = byte
+            self._m[cfg.clock_memory_byte] = self._clock_byte
 
     # -- access from outside (HMI, tools) ------------------------------------
 

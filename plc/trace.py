@@ -172,19 +172,16 @@ class Recorder:
             buf, seen = self._memory.areas[key], self._seen[key]
             if buf == seen:
                 continue
+            values = self._values
             for block, entries in blocks.items():
                 o = block * BLOCK
                 if buf[o:o + BLOCK] != seen[o:o + BLOCK]:
                     for name, get in entries:
-                        v = get()
-                        if not _same(v, self._values[name]):
-                            changed[name] = self._values[name] = v
+                        v, old = get(), values[name]
+                        if v != old and (v == v or old == old):     # NaN stays NaN: no change
+                            changed[name] = values[name] = v
             self._seen[key] = bytes(buf)
         return changed
-
-
-def _same(new: Any, old: Any) -> bool:
-    return new == old or (new != new and old != old)     # NaN stays NaN: no change
 
 
 def _compact(record: dict[str, Any]) -> dict[str, Any]:

@@ -3,8 +3,9 @@
 Each case is a synthetic recording (`synthetic.make_case`) with one hidden effect of
 the library (two random cases per id), a null case or an out-of-library cause.
 A case is correct when the verdict matches and, for an `explained` case, the best
-finding names the hidden effect. Prints cases, correct, accuracy and the median
-time per case; progress goes to stderr.
+finding names the hidden effect. Prints cases, correct, accuracy, the median and
+largest time per case and the relative error of the recovered parameters; progress
+goes to stderr.
 """
 from __future__ import annotations
 
@@ -43,9 +44,10 @@ def main(argv: list[str]) -> int:
     p.add_argument("--per-effect", type=int, default=2, help="cases per effect id (default 2)")
     p.add_argument("--duration", type=float, default=10.0, help="recording length [s] (default 10)")
     p.add_argument("--rate", type=float, default=1000.0, help="sample rate [Hz] (default 1000; 0 = random)")
+    p.add_argument("--seed", type=int, default=1000, help="first case's seed (default 1000)")
     p.add_argument("--cases-out", help="write every case's outcome to this JSON file")
     args = p.parse_args(argv)
-    cases = suite(n_per_effect=args.per_effect, duration_s=args.duration, rate_hz=args.rate or None)
+    cases = suite(n_per_effect=args.per_effect, duration_s=args.duration, rate_hz=args.rate or None, seed0=args.seed)
     results = []
     for i, (hidden, seed, dur, rate) in enumerate(cases):
         r = run_case(hidden, seed, dur, rate)
@@ -53,8 +55,12 @@ def main(argv: list[str]) -> int:
         print(f"[{i + 1}/{len(cases)}] {hidden:<18} -> {r['verdict']:<11} {r['found'] or '':<24} "
               f"{'ok' if r['correct'] else 'WRONG'} {r['seconds']:.1f} s", file=sys.stderr, flush=True)
     correct = sum(r["correct"] for r in results)
+    rel = [abs(r["estimate"] / r["truth"] - 1) for r in results if "truth" in r and r["truth"]]
     figures = {"cases": len(results), "correct": correct, "accuracy": correct / len(results),
                "median_seconds_per_case": statistics.median(r["seconds"] for r in results),
+               "max_seconds_per_case": max(r["seconds"] for r in results),
+               "parameter_median_rel_error": statistics.median(rel) if rel else None,
+               "parameter_max_rel_error": max(rel) if rel else None,
                "recording_s": args.duration, "rate_hz": args.rate or "random"}
     if args.cases_out:
         with open(args.cases_out, "w") as fh:

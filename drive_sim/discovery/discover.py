@@ -37,7 +37,7 @@ from scipy.optimize import least_squares
 from scipy.signal import fftconvolve
 
 from .effects import LIBRARY, Observed, Param
-from .io import DataError, Recording
+from .io import DataError, Recording, read_recording
 from . import metrics as M
 from .signals import filtered_derivative, rmse
 
@@ -408,19 +408,13 @@ def noise_level(pb: Problem, ev: Evaluation, mask: np.ndarray) -> float:
     sig = []
     for k in pb.meas:
         r = ((pb.meas[k] - ev.sim[k]) / pb.scale[k])[mask]
-        sig.append(min(_diff_noise(r, d) for d in (1, 2, 3)))
+        sig.append(M.diff_noise(r))
     return max(float(np.sqrt(np.mean(np.square(sig)))), NOISE_FLOOR_SCALED)
 
 
 NOISE_FLOOR_SCALED = 1e-3
 """Noise floor, as a fraction of each channel's std: a noiseless recording (a simulation's own
 output) is compared at this resolution, not at the integrator's."""
-
-
-def _diff_noise(r: np.ndarray, order: int) -> float:
-    d = np.diff(r, order)
-    norm = math.sqrt(math.comb(2 * order, order))
-    return float(1.4826 * np.median(np.abs(d - np.median(d))) / norm)
 
 
 def characterise(pb: Problem, ev: Evaluation, mask: np.ndarray) -> dict:
@@ -509,7 +503,7 @@ def validate_files(paths: list[str], run_path: str, progress=None, sim_dt_s: flo
     """Read the run and the recordings; discover on each; one report per file plus the overall verdict."""
     from drive_sim.plant.config import load_run
 
-    from .io import read_recording
+    from .report import assemble  # report builds on this module
 
     run = load_run(run_path)
     reports = []
@@ -518,6 +512,4 @@ def validate_files(paths: list[str], run_path: str, progress=None, sim_dt_s: flo
         pb = make_problem(rec, run, sim_dt_s)
         res = discover(pb, progress)
         reports.append((pb, res))
-    from .report import assemble
-
     return assemble(reports, run_path)

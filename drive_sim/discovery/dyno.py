@@ -7,7 +7,10 @@ linear least squares on hat functions (one unknown per table point).
 Candidate extensions, each one named term on top of the table:
 
 - `gas_spring`:        F += A_gas·p_gas + k_gas·(x − x_mid)   [A_gas m², p_gas Pa from the file name, k_gas N/m]
-- `damper_compliance`: F  = LP_τ[T(v)]  (first-order lag of the table force)   [τ s]
+- `damper_compliance`: F  = LP_τ(v)[T(v)], a first-order lag of the table force whose time
+                       constant grows toward reversal, τ(v) = τ + τ_rev·exp(−|v|/v_c): a series
+                       compliance k_s gives τ = c/k_s with c the table's local slope, steepest
+                       near zero velocity   [τ s, τ_rev s, v_c m/s]
 - `temperature_fade`:  F  = T(v)·(1 − β·(θ − 25 °C))                            [β 1/K]
 - `coulomb_friction`:  F += F_c·tanh(v / 2 mm/s)                                [F_c N]
 - `sensor_lag`:        F  = T(v(t − d)) (a pure delay between the force and displacement channels) [d s]
@@ -27,10 +30,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 from scipy.optimize import minimize_scalar
-from scipy.signal import lfilter
 
 from .io import Recording, cycle_starts, read_recording, trim_steady, valving_of
+from .metrics import diff_noise, structure
 from .signals import filtered_derivative, rmse
 
 N_TABLE = 36
@@ -39,12 +43,24 @@ V_EPS = 0.002  # [m/s] smoothing of sign(v) for Coulomb friction
 CANDIDATES = ("gas_spring", "damper_compliance", "temperature_fade", "coulomb_friction", "sensor_lag")
 PARAMS = {
     "gas_spring": {"A_gas_m2": "m^2", "k_gas_N_per_m": "N/m"},
-    "damper_compliance": {"tau_s": "s"},
+    "damper_compliance": {"tau_s": "s", "tau_rev_s": "s", "v_c_m_per_s": "m/s"},
     "temperature_fade": {"beta_per_K": "1/K"},
     "coulomb_friction": {"F_c_N": "N"},
     "sensor_lag": {"delay_s": "s"},
 }
-BOUNDS = {"tau_s": (0.0, 0.08), "beta_per_K": (-0.01, 0.03), "delay_s": (0.0, 0.08)}
+BOUNDS = {"tau_s": (0.0, 0.08), "tau_rev_s": (0.0, 0.1), "v_c_m_per_s": (0.002, 0.1),
+          "beta_per_K": (-0.01, 0.03), "delay_s": (0.0, 0.08)}
+START = {"tau_s": 0.04, "tau_rev_s": 0.0, "v_c_m_per_s": 0.02, "delay_s": 0.04, "beta_per_K": 0.0}
+
+
+@njit(cache=True)
+def varying_lag(H, a):
+    """Column-wise first-order lag y[i] = a[i]·y[i−1] + (1 − a[i])·H[i], settled on the first sample."""
+    out = np.empty_like(H)
+    out[0] = H[0]
+    for i in range(1, H.shape[0]):
+        out[i] = a[i] * out[i - 1] + (1.0 - a[i]) * H[i]
+    return out
 
 
 @dataclass
@@ -93,7 +109,7 @@ def hat_basis(v: np.ndarray, knots: np.ndarray) -> np.ndarray:
 
 @dataclass
 class DamperModel:
-    """The table plus a set of effects; `theta` holds the nonlinear parameters (tau_s, beta_per_K)."""
+    """The table plus a set of effects; `theta` holds the nonlinear parameters (lags, delay, fade)."""
 
     effects: tuple[str, ...]
     knots: np.ndarray
@@ -106,11 +122,12 @@ class DamperModel:
         H = hat_basis(v, self.knots)
         if "temperature_fade" in self.effects:
             H = H * (1.0 - self.theta["beta_per_K"] * (d.temp - T_REF_C))[:, None]
-        if "damper_compliance" in self.effects and self.theta["tau_s"] > 0:
-            # exact discretisation of dF/dt = (T(v) − F)/τ at the sample step
-            a = np.exp(-float(np.median(np.diff(d.t))) / self.theta["tau_s"])
-            zi = H[0] * a  # start settled on the first sample
-            H = lfilter([1 - a], [1, -a], H, axis=0, zi=zi[None, :])[0]
+        if "damper_compliance" in self.effects:
+            # exact discretisation of dF/dt = (T(v) − F)/τ(v) at the sample step
+            th = self.theta
+            tau = th["tau_s"] + th["tau_rev_s"] * np.exp(-np.abs(d.v) / th["v_c_m_per_s"])
+            a = np.exp(-float(np.median(np.diff(d.t))) / np.maximum(tau, 1e-6))
+            H = varying_lag(np.ascontiguousarray(H), a)
         cols = [H]
         if "gas_spring" in self.effects:
             cols += [np.full((d.t.size, 1), d.p_gas), (d.x - 0.5 * (d.x.min() + d.x.max()))[:, None]]
@@ -152,10 +169,10 @@ class DamperModel:
         if not nonlin:
             self.fit_linear(data, with_cov=True)
             return self
-        # one nonlinear parameter at a time (coordinate search; two rounds suffice for these)
+        # one nonlinear parameter at a time (coordinate search; three rounds suffice for these)
         for p in nonlin:
-            self.theta.setdefault(p, 0.5 * sum(BOUNDS[p]) if p in ("tau_s", "delay_s") else 0.0)
-        for _ in range(2 if len(nonlin) > 1 else 1):
+            self.theta.setdefault(p, START[p])
+        for _ in range(3 if len(nonlin) > 1 else 1):
             for p in nonlin:
                 def sse(val: float, p: str = p) -> float:
                     self.theta[p] = val
@@ -277,6 +294,36 @@ def residual_evidence(d: DynoData, r: np.ndarray) -> dict[str, float]:
     }
 
 
+NONE_RATIO, EXPLAINED_LEFT = 0.5, 0.7
+"""As for suspension runs: structure (RMS beyond noise) below these fractions of the noise std."""
+
+
+def _verdict(data: list[DynoData], full: dict, findings: list[dict], base: "CandidateScore") -> dict:
+    """Compare held-out errors with the force channel's own noise level (differences of the residual)."""
+    noise = float(np.sqrt(np.mean([diff_noise(d.force - full[()][d.valving].predict(d)) ** 2 for d in data])))
+    base_left = structure(base.heldout_rmse, noise)
+    if base_left <= NONE_RATIO * noise:
+        return {"verdict": "none", "noise_N": noise}
+    if not findings:
+        return {"verdict": "unexplained", "noise_N": noise, "where": "no candidate improves on held-out data"}
+    best = findings[0]
+    left = structure(best["evidence"]["heldout_rmse_N"], noise)
+    if left <= EXPLAINED_LEFT * noise:
+        return {"verdict": "explained", "noise_N": noise}
+    best_fx = tuple(best["effects"])
+    near, far = [], []
+    for d in data:
+        r = d.force - full[best_fx][d.valving].predict(d)
+        rev = np.abs(d.v) < 0.2 * np.abs(d.v).max()
+        near.append(r[rev])
+        far.append(r[~rev])
+    return {"verdict": "unexplained", "noise_N": noise,
+            "where": {"structure_left_N": left, "structure_left_over_noise": left / noise,
+                      "rms_near_reversal_N": rmse(np.concatenate(near)),
+                      "rms_elsewhere_N": rmse(np.concatenate(far)),
+                      "note": "the findings are real held-out gains; what they leave is still above noise"}}
+
+
 def analyse(paths: list[str | Path], progress=None, candidates: tuple[str, ...] = CANDIDATES) -> dict:
     """Baseline, every candidate and every pair, each scored on held-out files/cycles; best first."""
     data = [prepare(read_recording(p, kind="dyno")) for p in paths]
@@ -324,6 +371,6 @@ def analyse(paths: list[str | Path], progress=None, candidates: tuple[str, ...] 
                      "rmse_per_file": base.per_file, "ic": base.ic, "residual": evidence},
         "candidates": [{"effects": list(s.effects), "heldout_rmse": s.heldout_rmse, "ic": s.ic} for s in scores],
         "findings": findings,
-        "verdict": "explained" if findings else "none",
+        **_verdict(data, full, findings, base),
         "_models": full, "_data": data,
     }

@@ -108,6 +108,13 @@ def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None
             lines.append(f"| {k} | {v:.4g} | {f['uncertainty'][k]:.2g} |")
     else:
         lines.append("No candidate improves on the baseline on held-out data.")
+    lines.append("")
+    lines.append(f"Verdict: **{result['verdict']}** (force noise level {result['noise_N']:.1f} N).")
+    where = result.get("where")
+    if isinstance(where, dict):
+        lines.append(f"What the best model leaves is {where['structure_left_over_noise']:.1f}× the noise level: "
+                     f"{where['rms_near_reversal_N']:.1f} N RMS near velocity reversal (|v| < 20 % of max), "
+                     f"{where['rms_elsewhere_N']:.1f} N elsewhere.")
     if images:
         lines.append("")
         for p in images:

@@ -18,6 +18,9 @@ from datetime import datetime
 from pathlib import Path
 
 import numpy as np
+from scipy.ndimage import maximum_filter1d
+
+from .signals import filtered_derivative
 
 
 class DataError(ValueError):
@@ -219,8 +222,6 @@ def trim_steady(rec: Recording, fraction: float = 0.9) -> Recording:
     over one cycle) is at least `fraction` of its median over the recording; the
     longest such stretch is kept, cut to whole cycles at zero crossings of the velocity.
     """
-    from .signals import filtered_derivative
-
     t, x = rec.t, rec.channels["displacement"]
     v = filtered_derivative(t, x, cutoff_hz=20.0)
     period = _dominant_period(t, v)
@@ -269,6 +270,4 @@ def _dominant_period(t: np.ndarray, v: np.ndarray) -> float:
 
 
 def _moving_max(a: np.ndarray, n: int) -> np.ndarray:
-    from scipy.ndimage import maximum_filter1d
-
     return maximum_filter1d(a, size=n, mode="nearest")

@@ -10,19 +10,25 @@ its correlation with candidate signals, and the noise level it is compared with.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .signals import filtered_derivative, rmse
 
 
-def noise_sigma(y: np.ndarray) -> float:
-    """Std of white measurement noise from first differences, robust to smooth signal.
+def diff_noise(r: np.ndarray) -> float:
+    """Std of white noise in a residual, from its 1st, 2nd and 3rd differences (the smallest).
 
-    For white noise of std σ, Δy has std σ·√2; a signal smooth at the sample
-    scale adds little. The median absolute deviation keeps the bump edges out.
+    For white noise of std σ the k-th difference has std σ·√C(2k, k) whatever k;
+    smooth structure inflates the low orders only. The median absolute deviation
+    keeps sharp events (bump edges) out.
     """
-    d = np.diff(y)
-    return float(1.4826 * np.median(np.abs(d - np.median(d))) / np.sqrt(2.0))
+    out = []
+    for order in (1, 2, 3):
+        d = np.diff(r, order)
+        out.append(1.4826 * np.median(np.abs(d - np.median(d))) / math.sqrt(math.comb(2 * order, order)))
+    return float(min(out))
 
 
 def structure(rms: float, sigma: float) -> float:

@@ -31,12 +31,12 @@ class CTU:
         self._cu = False
 
     def __call__(self, s, CU: bool, R: bool = False, PV: int = 0) -> bool:
+        cv = self.CV
         if R:
-            self.CV = 0
-        elif CU and not self._cu and self.CV < self.hi:
-            self.CV += 1
-        self._cu = bool(CU)
-        self.Q = self.CV >= PV
+            cv = 0
+        elif CU and not self._cu and cv < self.hi:
+            cv += 1
+        self.CV, self._cu, self.Q = cv, bool(CU), cv >= PV
         return self.Q
 
 
@@ -52,12 +52,12 @@ class CTD:
         self._cd = False
 
     def __call__(self, s, CD: bool, LD: bool = False, PV: int = 0) -> bool:
+        cv = self.CV
         if LD:
-            self.CV = PV
-        elif CD and not self._cd and self.CV > self.lo:
-            self.CV -= 1
-        self._cd = bool(CD)
-        self.Q = self.CV <= 0
+            cv = PV
+        elif CD and not self._cd and cv > self.lo:
+            cv -= 1
+        self.CV, self._cd, self.Q = cv, bool(CD), cv <= 0
         return self.Q
 
 

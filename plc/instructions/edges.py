@@ -16,9 +16,10 @@ class R_TRIG:
         self._m = False
 
     def __call__(self, s, CLK: bool) -> bool:
-        clk = bool(CLK)
-        self.Q = clk and not self._m
-        self._m = clk
+        if CLK:
+            self.Q, self._m = not self._m, True
+        else:
+            self.Q = self._m = False
         return self.Q
 
 
@@ -30,9 +31,10 @@ class F_TRIG:
         self._m = False
 
     def __call__(self, s, CLK: bool) -> bool:
-        clk = bool(CLK)
-        self.Q = self._m and not clk
-        self._m = clk
+        if CLK:
+            self.Q, self._m = False, True
+        else:
+            self.Q, self._m = self._m, False
         return self.Q
 
 

@@ -10,10 +10,10 @@ from __future__ import annotations
 _MS = 1_000_000
 
 
-def _pt_ns(PT: int) -> int:
-    if PT < 0:
-        raise ValueError(f"PT must be >= 0 ms, got {PT}")
-    return int(PT) * _MS
+def _bad_pt(PT: int) -> ValueError:
+    # Each timer checks PT inline and calls this only to fail: timers run every
+    # scan, and a Python call costs about as much as the rest of a TON.
+    return ValueError(f"PT must be >= 0 ms, got {PT}")
 
 
 class TP:
@@ -29,7 +29,9 @@ class TP:
         self._in, self._running, self._start = False, False, 0
 
     def __call__(self, s, IN: bool, PT: int) -> bool:
-        now, pt = s.now_ns, _pt_ns(PT)
+        if PT < 0:
+            raise _bad_pt(PT)
+        now, pt = s.now_ns, int(PT) * _MS
         if self._running and now - self._start >= pt:
             self._running = False
         if not self._running and IN and not self._in:
@@ -55,16 +57,19 @@ class TON:
         self._in, self._start = False, 0
 
     def __call__(self, s, IN: bool, PT: int) -> bool:
-        now, pt = s.now_ns, _pt_ns(PT)
+        if PT < 0:
+            raise _bad_pt(PT)
         if IN:
+            now = s.now_ns
             if not self._in:
-                self._start = now
-            elapsed = now - self._start
-            self.Q = elapsed >= pt
-            self.ET = min(elapsed, pt) // _MS
+                self._in, self._start = True, now
+            elapsed, pt = now - self._start, int(PT) * _MS
+            if elapsed >= pt:
+                self.Q, self.ET = True, pt // _MS
+            else:
+                self.Q, self.ET = False, elapsed // _MS
         else:
-            self.Q, self.ET = False, 0
-        self._in = bool(IN)
+            self.Q, self.ET, self._in = False, 0, False
         return self.Q
 
 
@@ -79,7 +84,9 @@ class TOF:
         self._in, self._timing, self._start = False, False, 0
 
     def __call__(self, s, IN: bool, PT: int) -> bool:
-        now, pt = s.now_ns, _pt_ns(PT)
+        if PT < 0:
+            raise _bad_pt(PT)
+        now, pt = s.now_ns, int(PT) * _MS
         if IN:
             self.Q, self.ET, self._timing = True, 0, False
         else:
@@ -106,7 +113,9 @@ class TONR:
         self._in, self._start, self._banked = False, 0, 0
 
     def __call__(self, s, IN: bool, R: bool = False, PT: int = 0) -> bool:
-        now, pt = s.now_ns, _pt_ns(PT)
+        if PT < 0:
+            raise _bad_pt(PT)
+        now, pt = s.now_ns, int(PT) * _MS
         if R:
             self._banked, self._in = 0, False
             self.Q, self.ET = False, 0

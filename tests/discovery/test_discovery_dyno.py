@@ -46,9 +46,11 @@ def test_lag_recovered_from_a_synthetic_dyno(tmp_path):
     p = _write_dyno(tmp_path / "t1_1_1_1_1_s5_n8_100psi.csv", tau=0.015)
     d = dyno.prepare(read_recording(p))
     m = dyno.DamperModel(("damper_compliance",), dyno.knots_for([d])).fit([d])
+    # a constant lag was hidden: the high-speed lag carries it, the extra lag at reversal stays small
     tau, std = m.parameters()["tau_s"]
     assert tau == pytest.approx(0.015, rel=0.15)
     assert 0 < std < 0.005
+    assert m.parameters()["tau_rev_s"][0] < 0.005
     base = dyno.DamperModel((), dyno.knots_for([d])).fit([d])
     r_base = np.sqrt(np.mean((d.force - base.predict(d)) ** 2))
     r_lag = np.sqrt(np.mean((d.force - m.predict(d)) ** 2))
@@ -70,6 +72,7 @@ def test_gas_force_found_across_files_held_out(tmp_path):
     assert "gas_spring" in best["effects"]
     assert best["parameters"]["A_gas_m2@2_2_9_9"] == pytest.approx(6e-5, rel=0.1)
     assert best["gain"] > 0.5
+    assert res["verdict"] == "explained"  # the hidden gas force is all there was: noise is left
     # no lag was hidden: the lag-only candidate must not beat the gas force
     lag = next(c for c in res["candidates"] if c["effects"] == ["damper_compliance"])
     gas = next(c for c in res["candidates"] if c["effects"] == ["gas_spring"])
@@ -89,3 +92,4 @@ def test_real_dyno_recordings_show_a_force_lag(dyno_dir):
     assert best["gain"] > 0.3
     lag = best["parameters"].get("tau_s@1_1_18_18", best["parameters"].get("delay_s@1_1_18_18"))
     assert 0.005 < lag < 0.06
+    assert res["verdict"] in ("explained", "unexplained")  # the table alone is not at noise level
