@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .report import save_figure
+
 
 def public(result: dict) -> dict:
     """The JSON part of a dyno result (drops the fitted model objects)."""
@@ -29,7 +31,7 @@ def plots(result: dict, out_dir: str | Path, prefix: str = "discovery_dyno") -> 
     ax.set_xlabel("RMSE on held-out files / cycles [N]")
     ax.set_title("Damper dyno: candidate models scored on data not used for fitting")
     fig.tight_layout()
-    made.append(_save(fig, out_dir / f"{prefix}_candidates.png"))
+    made.append(save_figure(fig, out_dir / f"{prefix}_candidates.png"))
 
     # 2. force loops: measured, baseline, best, for up to four files of different valving
     shown, seen = [], set()
@@ -56,7 +58,7 @@ def plots(result: dict, out_dir: str | Path, prefix: str = "discovery_dyno") -> 
         axes[0, j].set_title(d.name.replace(".csv", ""), fontsize=8)
     axes[0, 0].legend(fontsize=7)
     fig.tight_layout()
-    made.append(_save(fig, out_dir / f"{prefix}_loops.png"))
+    made.append(save_figure(fig, out_dir / f"{prefix}_loops.png"))
 
     # 3. residual over two cycles, baseline vs best
     fig, axes = plt.subplots(len(shown), 1, figsize=(9, 2.2 * len(shown)), squeeze=False)
@@ -76,15 +78,8 @@ def plots(result: dict, out_dir: str | Path, prefix: str = "discovery_dyno") -> 
     axes[0, 0].legend(fontsize=7, loc="upper right")
     axes[-1, 0].set_xlabel("time in the cycle [s]")
     fig.tight_layout()
-    made.append(_save(fig, out_dir / f"{prefix}_residual.png"))
+    made.append(save_figure(fig, out_dir / f"{prefix}_residual.png"))
     return made
-
-
-def _save(fig, path: Path) -> Path:
-    fig.savefig(path, dpi=90)
-    import matplotlib.pyplot as plt
-    plt.close(fig)
-    return path
 
 
 def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None = None) -> str:

@@ -145,7 +145,7 @@ def plots(result: dict, out_dir: str | Path, prefix: str = "") -> list[Path]:
         for ax in axes:
             ax.grid(alpha=0.3)
         fig.tight_layout()
-        made.append(_save(fig, out_dir / f"{stem}_overlay.png"))
+        made.append(save_figure(fig, out_dir / f"{stem}_overlay.png"))
 
         ch = f["baseline"]["residual"]
         fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
@@ -169,11 +169,12 @@ def plots(result: dict, out_dir: str | Path, prefix: str = "") -> list[Path]:
         axes[1].set_ylabel("|FFT| of residual")
         axes[1].legend(fontsize=8)
         fig.tight_layout()
-        made.append(_save(fig, out_dir / f"{stem}_residual.png"))
+        made.append(save_figure(fig, out_dir / f"{stem}_residual.png"))
     return made
 
 
-def _save(fig, path: Path) -> Path:
+def save_figure(fig, path: Path) -> Path:
+    """Write a report figure as PNG and free it (reports make many)."""
     import matplotlib.pyplot as plt
     fig.savefig(path, dpi=90)
     plt.close(fig)
