@@ -41,6 +41,7 @@ tags:
   - {name: Count_Limit_Reached, address: '%M50.5', type: Bool, access: read, screen: program, description: Rotations since reset have reached the count limit}
   - {name: Program_Completed, address: '%M50.6', type: Bool, access: read, screen: program, description: The program ran to its count limit}
   - {name: Start_Refused, address: '%M50.7', type: Bool, access: read, screen: program, description: 'The last start was refused: a stop trigger stood, or the drive rejected the run'}
+  - {name: Drive_Fault, address: '%M51.6', type: Bool, access: read, screen: [root, program], description: 'The drive refused a command as faulted (exception 04, STATUS 16#8384); cleared once initialising has reset the fault'}
   - {name: Stop_Request, address: '%M51.0', type: Bool, access: read, screen: program, description: At least one stop trigger is active (network 17)}
   - {name: Stop_Count_Limit, address: '%M51.1', type: Bool, access: read, screen: program, description: 'Stop trigger: count limit reached (network 21)'}
   - name: Stop_Temperature

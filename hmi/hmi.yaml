@@ -6,7 +6,7 @@ alarms:
   - {id: thermocouple_fault, when: Stop_TC_Fault == true, text: "Termoelementfel: trådbrott eller orimligt värde"}
   - {id: count_limit, when: Count_Limit_Reached == true, text: "Varvgräns nådd"}
   # The program has no drive-fault tag yet: a start the drive refused is the nearest sign.
-  - {id: drive_fault, when: Start_Refused == true, text: "Frekvensomvandlaren vägrade start (fel i omvandlaren eller stoppvillkor)"}
+  - {id: drive_fault, when: Drive_Fault == true, text: "Fel i frekvensomvandlaren: den vägrade ett kommando (undantag 04); återställs med Initiering"}
 # Trends: drum speed and the four thermocouples, the last ten minutes.
 trends:
   speed: Speed_Actual_kmh

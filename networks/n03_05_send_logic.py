@@ -5,17 +5,21 @@ waits until the read step in progress has finished (Bus_Owner back to 0), then:
 
 - N3 puts MODE = write, the address and the data on the Modbus_Master and fires REQ
   (a loaded write is held back if a stop has been asked for since: the stop goes first);
-- N4 on DONE clears the request and acknowledges what was written;
+- N4 on DONE clears the request and acknowledges what was written (a fault reset
+  clears the drive-fault light);
 - N5 on ERROR clears the request too; a failed stop is asked for again, a failed
-  start drops the active bit so nothing stays "running" that the drive refused.
+  start drops the active bit so nothing stays "running" that the drive refused,
+  and a refusal as faulted (exception 04, STATUS 16#8384) lights the drive-fault light.
 """
 from __future__ import annotations
 
 from plc.program import Network
 
-from networks.drive_map import INIT, PRESET_BASE, RUN, SPEED, STOP, DriveMap
+from networks.drive_map import FAULT_RESET, INIT, PRESET_BASE, RUN, SPEED, STOP, DriveMap
 
 IDLE, READING, WRITING = 0, 1, 2
+STATUS_DRIVE_FAULTED = 0x8384
+"""Modbus_Master STATUS for exception 04 and above: the drive's "faulted" refusal."""
 
 
 class SendWrite(Network):
@@ -50,6 +54,8 @@ class WriteDone(Network):
             kind = s["Write_Kind"]
             if kind == INIT and self.has_fault_reset:
                 s["Req_Fault_Reset"] = True  # initialising also clears a drive fault (e.g. comm loss)
+            if kind == FAULT_RESET or (kind == INIT and not self.has_fault_reset):
+                s["Drive_Fault"] = False
             elif kind > PRESET_BASE:
                 k = kind - PRESET_BASE
                 field = self.presets[k - 1].field
@@ -72,3 +78,5 @@ class WriteFailed(Network):
                 s["Start_Refused"] = True
                 s["Program_Active"] = False
                 s["Req_Run"] = False
+            if s["MB_STATUS"] == STATUS_DRIVE_FAULTED:
+                s["Drive_Fault"] = True

@@ -68,9 +68,13 @@ def test_comm_loss_alarm_watchdog_and_recovery(h, tags):
     s.run_for(2)
     assert not cpu.read("Comm_Fault")
     assert s.drive.fault_code == s.drive.profile.fault_codes.comm_loss
+    assert not cpu.read("Drive_Fault")
+    h.press(s, "Start_Button")  # before initialising: the faulted drive refuses the run (exception 04)
+    s.run_for(1)
+    assert cpu.read("Drive_Fault") and cpu.read("Start_Refused") and not s.drive.running
     h.press(s, "Init_Button")
     s.run_for(0.5)
-    assert s.drive.fault_code == 0
+    assert s.drive.fault_code == 0 and not cpu.read("Drive_Fault")
     h.press(s, "Start_Button")
     s.run_for(1)
     assert s.drive.running and cpu.read("Program_Active")
