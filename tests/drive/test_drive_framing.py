@@ -83,3 +83,20 @@ def test_a_late_reader_does_not_void_a_frame_sent_at_wire_speed():
     asm.feed(FRAME[:2], 0)
     asm.feed(FRAME[2:3], 3 * LINE.char_ns)
     assert asm.poll(3 * LINE.char_ns + LINE.t35_ns) == (FRAME[:3], True)
+
+
+def test_parity_lengthens_the_character_and_with_it_the_frame_gaps():
+    """8E1 (the S7's PARITY 2) has 11-bit characters: a gap that voids an 8N1 frame is inside t1.5 at 8E1.
+
+    Checked at frame level, since this kernel's pseudo-terminals refuse even parity.
+    """
+    even = rtu.LineFormat(9600, "E", 1)
+    assert even.bits_per_char == 11 == rtu.LineFormat(9600, "N", 2).bits_per_char
+    assert even.char_ns == 11 * 10**9 // 9600 and even.t35_ns > LINE.t35_ns
+    gap = (LINE.t15_ns + even.t15_ns) // 2  # beyond 8N1's t1.5, within 8E1's
+    results = []
+    for line in (LINE, even):
+        asm = FrameAssembler(line, t15_slack_ns=0)
+        end = feed_chars(asm, FRAME, 0, [line.char_ns] * 3 + [gap] + [line.char_ns] * 3)
+        results.append(asm.poll(end + line.t35_ns))
+    assert results == [(FRAME, True), (FRAME, False)]
