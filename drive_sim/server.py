@@ -19,7 +19,8 @@ While serving, the drive and its load are stepped in real time every `tick_ns`
 
 This engine does not use pymodbus's server classes. In 3.16 `broadcast_enable=True`
 makes that server silent for broadcasts (and `ignore_missing_devices=True` is meant
-to do the same for other ids, though with a `SimDevice` datastore it answers 04), but its RTU framer finds frames by their computed length and hunts
+to do the same for other ids, though with a `SimDevice` datastore it answers 04),
+but its RTU framer finds frames by their computed length and hunts
 byte by byte through anything it cannot parse (so t1.5/t3.5 cannot be enforced,
 and an unknown function code is skipped instead of answered with 01), and it
 writes each reply as soon as it is computed, with no hook for the t3.5 wait or

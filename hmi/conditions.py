@@ -32,7 +32,7 @@ class Condition:
 
     def holds(self, v: Any) -> bool:
         """True when the tag's value `v` meets the condition; an unknown value never does."""
-        if v is None or isinstance(v, (str, bytes)) or not isinstance(v, (bool, int, float)):
+        if not isinstance(v, (bool, int, float)):
             return False
         return bool(OPS[self.op](v, self.value))
 

@@ -1,4 +1,4 @@
-"""The HMI's own settings beside the tag table: which tags are alarms and which are trended.
+"""The HMI's own settings beside the tag table: which tags are alarms, trends and push buttons.
 
 Kept in `hmi/hmi.yaml` (or a file given with `--hmi-config`) and checked against the
 tag table at start, so a renamed tag is an error at start, not a dead alarm.

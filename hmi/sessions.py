@@ -23,7 +23,6 @@ class Session:
     user: str
     role: Role
     csrf: str
-    created_ns: int
     last_seen_ns: int
 
     def csrf_ok(self, candidate: str | None) -> bool:
@@ -40,7 +39,7 @@ class SessionTable:
 
     def open(self, user: str, role: Role) -> Session:
         now = self.clock()
-        s = Session(secrets.token_urlsafe(32), user, role, secrets.token_urlsafe(32), now, now)
+        s = Session(secrets.token_urlsafe(32), user, role, secrets.token_urlsafe(32), now)
         self._sessions[s.token] = s
         return s
 

@@ -356,7 +356,7 @@ def _parser() -> argparse.ArgumentParser:
                                        "'n=120:press Stop' (n = HSC1 revolutions). "
                                        "Given actions replace the default initialise / program / start.")
     p.add_argument("program", nargs="?", default="demo",
-                   help="test program: a YAML file or a shipped name (demo, front_fork, cyclic_multispeed)")
+                   help="test program: a YAML file or a shipped name (demo, front_fork, cyclic_multispeed, bench_10k)")
     p.add_argument("--profile", default="nfo-sinus", help="drive register profile (name or YAML path)")
     p.add_argument("--plant", default="suspension", choices=PLANTS,
                    help="what turns behind the emulated drive: the suspension-on-drum model (default) or the stand-in")

@@ -4,7 +4,8 @@ The start button sets the program's active bit through a 500 ms pulse (TP), so
 that a stop landing just after the press (a count that is reset right after
 the start) cannot drop the start: the bit is set again every scan of the pulse.
 Any start also closes the motor-fan relay. The pulse does not override a
-temperature, thermocouple or comm stop, nor a start the drive refused.
+temperature, thermocouple, comm or button stop, nor a start the drive refused,
+and it acts only in program control.
 """
 from __future__ import annotations
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from plc.program import Network
 
-WIRE_BREAK = 32767
 TYPE_K_RANGE = (-2700, 13720)
 """Type K span in 0.1 °C (-270 .. 1372 °C): a value outside it is not a temperature."""
 

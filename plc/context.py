@@ -88,7 +88,7 @@ class ScanContext:
         self._stop(reason)
 
     def begin_network(self) -> None:
-        """Hook for the tracing subclass; untraced it is never called."""
+        """Hook for the tracing subclass (it starts a network's record); a no-op here."""
 
 
 class TracingContext(ScanContext):

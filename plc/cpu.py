@@ -8,8 +8,8 @@ One RUN cycle, in this order and no other:
    set the system memory byte and the clock memory byte;
 4. run the cyclic networks in order;
 5. apply forced outputs;
-6. housekeeping: clear FirstScan, cycle monitoring (OB80 on an overrun, STOP on a
-   second overrun in one cycle), write the trace record, pad to the minimum cycle time.
+6. housekeeping: cycle monitoring (OB80 on an overrun, STOP on a second overrun in
+   one cycle), write the trace record, pad to the minimum cycle time.
 
 STARTUP clears the input and output images and the non-retentive memory (tags with
 ``retain: true`` keep their bytes), then runs the startup block (OB100). STOP sets

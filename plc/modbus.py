@@ -171,7 +171,8 @@ class Modbus_Master:
         self.requests = 0
         self.by_status: dict[int, int] = {}
         self._req = False
-        self._pending: tuple[Request, list[str] | None] | None = None
+        self._targets: list[str] | None = None
+        """Where the reply of the read in flight goes (None for a write)."""
 
     def __call__(self, s, REQ: bool, MB_ADDR: int, MODE: int, DATA_ADDR: int, DATA_LEN: int,
                  DATA_PTR: str) -> "Modbus_Master":
@@ -212,12 +213,11 @@ class Modbus_Master:
         req = Request(mb_addr, mapping.function, mapping.address, data_len, values)
         self.port.owner = self
         self.port.link.submit(req, s.now_ns)
-        self._pending = (req, elements if mode == 0 else None)
+        self._targets = elements if mode == 0 else None
         self.BUSY = True
 
     def _complete(self, s, result: dict) -> None:
-        _, targets = self._pending
-        self._pending = None
+        targets, self._targets = self._targets, None
         self.BUSY = False
         self.port.owner = None
         status = int(result["status"])

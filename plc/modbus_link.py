@@ -99,10 +99,6 @@ class Request:
     values: tuple[int, ...] = ()
     """Registers (FC6/16) or bits as 0/1 (FC5/15) to write."""
 
-    @property
-    def is_write(self) -> bool:
-        return self.function in (5, 6, 15, 16)
-
 
 def _pdu(req: Request):
     kw = dict(address=req.address, dev_id=req.slave)

@@ -4,8 +4,8 @@ The trace supplies everything that came from outside the program: cycle start ti
 and durations, the input image, queued writes, modifies, forces and external results
 (`s.external` returns the recorded result and never polls). The program, built fresh
 by the caller's factory, does the rest. Each new record is compared with the recorded
-one: per network its reads, writes and external results (in program order), then the
-output image, the changed tags, time events, errors and STOPs. The first difference is
+one: per network its reads, writes and external results (in program order), then
+errors, the output image, the changed tags, the STOP reason and time events. The first difference is
 reported with its scan and network; an identical run reports none.
 """
 from __future__ import annotations
@@ -28,7 +28,8 @@ from plc.trace import TraceWriter, apply_blocks, decode, read_trace, split_heade
 class Difference:
     scan: int                    # scan number (0 for STARTUP)
     network: int | str | None    # network number ("OB100.1", "OB80.1" outside OB1), None if not in one
-    what: str                    # reads, writes, externals, outputs, changed, events, error, stop, missing
+    what: str                    # reads, writes, externals, error, outputs, changed, reason, events,
+                                 # kind, mode or missing
     expected: Any
     actual: Any
 

@@ -40,10 +40,7 @@ def main(argv: list[str]) -> int:
             result, images, md = _validate_run(args, say)
         else:
             result, images, md = _validate_dyno(args, say)
-    except DataError as exc:
-        print(f"camdrum validate: {exc}", file=sys.stderr)
-        return 2
-    except ValueError as exc:  # the run loader's errors name file, line and field
+    except ValueError as exc:  # DataError and the run loader's errors name file, line and field
         print(f"camdrum validate: {exc}", file=sys.stderr)
         return 2
     Path(args.json).write_text(json.dumps(result, indent=2, default=_jsonable))

@@ -107,14 +107,13 @@ class Problem:
         rig = self.run.rig
         travel = self.meas.get("travel")
         tmax = float(np.max(travel)) if travel is not None else 0.05
-        tmin = float(np.min(travel)) if travel is not None else -0.05
         sk = getattr(rig.spring, "k_N_per_m", None)
         if sk is None:
             sk = float(np.max(np.abs(rig.spring.compression_force_N)) / max(np.max(np.abs(rig.spring.compression_travel_m)), 1e-3))
         dc = getattr(rig.damper, "c_compression_Ns_per_m", None)
         if dc is None:
             dc = float(np.max(np.abs(rig.damper.force_N)) / max(np.max(np.abs(rig.damper.velocity_m_per_s)), 1e-3))
-        return Observed(tmax, tmin, rig.tire.c_Ns_per_m, rig.tire.k_N_per_m, sk, max(dc, 1.0),
+        return Observed(tmax, rig.tire.c_Ns_per_m, sk, max(dc, 1.0),
                         rig.static_tire_load_N(), speed_factor(self))
 
 
@@ -251,7 +250,6 @@ class Fit:
     """fitted free + effect parameters (dotted paths)"""
     std: dict[str, float]
     offset_s: float
-    train_rmse: dict[str, float]
     test_rmse: dict[str, float]
     test_cost: float
     """held-out RMS of the scaled, stacked residual"""
@@ -319,7 +317,7 @@ def screen(pb: Problem, effect: str, obs: Observed, base: "Fit") -> float:
     params, _, run_with = _space(pb, (effect,), obs)
     train = pb.train
     t_train = float(pb.t[train][-1])
-    run = run_with({**{p.path: p.init for p in params}, **{k: v for k, v in base.values.items()}})
+    run = run_with({**{p.path: p.init for p in params}, **base.values})
     off, sim = align(pb, run, t_train)
     ev = evaluate(pb, run, off, sim=sim)
     keys = list(pb.meas)
@@ -394,10 +392,9 @@ def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30
     k = len(params)
     ic = n * math.log(max(test_cost**2, 1e-300)) + k * math.log(n)
     per = {key: rmse(pb.meas[key][test], ev.sim[key][test]) for key in keys}
-    per_train = {key: rmse(pb.meas[key][train], ev.sim[key][train]) for key in keys}
     free = set(getattr(pb.run, "free", []) or [])
     pinned = tuple(p.path for p, u in zip(params, sol.x[:-1]) if p.path not in free and (u < 2e-3 or u > 1 - 2e-3))
-    return Fit(effects, vals, std, offset, per_train, per, test_cost, k, ic, fixed, ev, _time.perf_counter() - t0,
+    return Fit(effects, vals, std, offset, per, test_cost, k, ic, fixed, ev, _time.perf_counter() - t0,
                pinned)
 
 

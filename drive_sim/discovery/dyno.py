@@ -16,7 +16,7 @@ Candidate extensions, each one named term on top of the table:
 - `sensor_lag`:        F  = T(v(t − d)) (a pure delay between the force and displacement channels) [d s]
 
 Every model is linear in its table and linear parameters once its nonlinear
-parameters (τ, β) are fixed, so a fit is a bounded scalar search over the
+parameters (τ, τ_rev, v_c, β, d) are fixed, so a fit is a bounded scalar search over the
 nonlinear ones around an exact linear solve (variable projection).
 
 Scoring is on data not used for fitting: where several files share a valving
@@ -114,6 +114,7 @@ class DamperModel:
     effects: tuple[str, ...]
     knots: np.ndarray
     theta: dict[str, float] = field(default_factory=dict)
+    theta_std: dict[str, float] = field(default_factory=dict)
     coef: np.ndarray | None = None
     cov: np.ndarray | None = None
 
@@ -208,11 +209,10 @@ class DamperModel:
         """Effect parameters (name -> (value, std)), SI units."""
         out: dict[str, tuple[float, float]] = {}
         i = N_TABLE
-        std_theta = getattr(self, "theta_std", {})
         for e in self.effects:
             for p in PARAMS[e]:
                 if p in BOUNDS:
-                    out[p] = (self.theta[p], std_theta.get(p, float("nan")))
+                    out[p] = (self.theta[p], self.theta_std.get(p, float("nan")))
                 else:
                     out[p] = (float(self.coef[i]), float(np.sqrt(max(self.cov[i, i], 0.0))))
                     i += 1

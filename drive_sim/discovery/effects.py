@@ -39,9 +39,7 @@ class Observed:
     """What the measurement says about scales, for run-relative bounds."""
 
     travel_max_m: float
-    travel_min_m: float
     tire_c_Ns_per_m: float
-    tire_k_N_per_m: float
     spring_k_N_per_m: float
     damper_c_Ns_per_m: float
     static_load_N: float

@@ -58,7 +58,7 @@ class Recording:
     channels: dict[str, np.ndarray]
     """travel/sprung/unsprung [m] for runs; force [N], displacement [m], temperature [degC] for dyno."""
     conditions: dict[str, float] = field(default_factory=dict)
-    """Test conditions read from the file name (dyno: speed_m_per_s, gas_pressure_Pa, cycles, heat_gun)."""
+    """Test conditions read from the file name (dyno: speed_m_per_s, gas_pressure_Pa, cycles, heat_gun, trial)."""
     first_line: int = 2
     """File line of the first sample kept (after trimming), for messages."""
 
@@ -130,9 +130,9 @@ def conditions_from_name(name: str) -> dict[str, float]:
         "gas_pressure_Pa": float(m.group("psi")) * 6894.757,
         "heat_gun": 1.0 if m.group("heat") else 0.0,
     }
-    valving = re.match(r"t(\d+)_(.*?)_s\d", name)
-    if valving:
-        out["trial"] = float(valving.group(1))
+    trial = re.match(r"t(\d+)_(.*?)_s\d", name)
+    if trial:
+        out["trial"] = float(trial.group(1))
     return out
 
 
@@ -220,7 +220,8 @@ def trim_steady(rec: Recording, fraction: float = 0.9) -> Recording:
 
     The steady part is where the stroke's speed amplitude (a moving maximum of |v|
     over one cycle) is at least `fraction` of its median over the recording; the
-    longest such stretch is kept, cut to whole cycles at zero crossings of the velocity.
+    longest such stretch is kept, cut to whole cycles at the upward velocity crossings
+    of `cycle_starts` (a Schmitt trigger).
     """
     t, x = rec.t, rec.channels["displacement"]
     v = filtered_derivative(t, x, cutoff_hz=20.0)

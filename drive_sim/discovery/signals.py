@@ -1,7 +1,7 @@
 """Signal helpers shared by the dyno and suspension analyses.
 
 Velocities are Butterworth-filtered derivatives, as the thesis took them from its
-position signals: a zero-phase low-pass (`filtfilt`) of the central difference.
+position signals: a zero-phase low-pass (`sosfiltfilt`) of the central difference.
 """
 from __future__ import annotations
 

@@ -18,11 +18,11 @@ from plc.bench import print_figures
 EXAMPLES = Path(__file__).parent / "examples"
 
 
-def _speed(run_file: str, seconds: float, effects: dict | None = None) -> tuple[float, float]:
+def _speed(run_file: str, seconds: float) -> tuple[float, float]:
     run = load_run(EXAMPLES / run_file)
-    simulate(run, 0.01, effects=effects)  # compile / load the cache
+    simulate(run, 0.01)  # compile / load the cache
     start = time.perf_counter()
-    res = simulate(run, seconds, effects=effects, output_rate_hz=run.sensor.rate_hz)
+    res = simulate(run, seconds, output_rate_hz=run.sensor.rate_hz)
     wall = time.perf_counter() - start
     steps = round(seconds / res.dt_s)
     return steps / wall, seconds / wall

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drive_sim.plant.config import RunFileError, load_run
+from drive_sim.plant.config import load_run
 from drive_sim.plant.simulate import COLUMNS, simulate
 
 PLOTS = ("travel", "velocity", "tire_force", "contact")
@@ -83,10 +83,7 @@ def main(argv: list[str]) -> int:
         rate = run.sensor.rate_hz if args.rate is None else (args.rate or None)
         csv_path = out_dir / f"{args.run.stem}.csv"
         result = simulate(run, args.duration, dt_s=args.dt, effects=effects, out=csv_path, output_rate_hz=rate)
-    except RunFileError as exc:
-        print(f"camdrum simulate: {exc}", file=sys.stderr)
-        return 2
-    except (ValueError, json.JSONDecodeError) as exc:
+    except ValueError as exc:  # RunFileError and JSONDecodeError included: file, line and field
         print(f"camdrum simulate: {exc}", file=sys.stderr)
         return 2
     summary = result.summary.as_dict() | {"duration_s": args.duration, "dt_s": result.dt_s,

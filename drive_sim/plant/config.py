@@ -7,6 +7,7 @@ rig types (`front_fork`, `swingarm`) and the `effects` and `free` blocks are our
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
@@ -157,7 +158,6 @@ class FrontFork(_RigBase):
 
     def static_tire_load_N(self) -> float:
         """N_eq from the moment balance about the beam pivot (cf. eq. 1.18) [N]."""
-        import math
         a0, g0 = math.radians(self.alpha0_deg), math.radians(self.gamma0_deg)
         x_wheel = self.l1_m * math.cos(a0) + self.l3_m * math.sin(g0)
         return self.m2_kg * G + self.m1_kg * G * self.l2_m * math.cos(a0) / x_wheel
@@ -335,7 +335,7 @@ class RunConfig(_Model):
                 raise ValueError(f"free: {path!r} names no parameter of this run") from None
             if not isinstance(value, (int, float)) or isinstance(value, bool):
                 raise ValueError(f"free: {path!r} is not a number")
-        circumference = 2 * 3.141592653589793 * self.drum.radius_m
+        circumference = 2 * math.pi * self.drum.radius_m
         for i, cam in enumerate(self.cams):
             if cam.s0_m + cam.length_m > circumference:
                 raise ValueError(f"cams.{i}: ends at {cam.s0_m + cam.length_m:.3f} m, beyond the "

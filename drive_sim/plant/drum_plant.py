@@ -198,7 +198,7 @@ class DrumPlant:
                                        np.interp(grid, theta_c, np.append(fx_int, f_rev)))
         return self._tables[key]
 
-    def _advance_tabulated(self, a: float, b: float, dt: float, speed_kmh: float) -> tuple[float, float]:
+    def _advance_tabulated(self, a: float, b: float, speed_kmh: float) -> tuple[float, float]:
         """(energy dissipated [J], mean longitudinal force [N]) over the drum angle a..b."""
         if speed_kmh < MIN_DYNAMIC_KMH or b <= a:
             return 0.0, self._rolling * self._n_eq if speed_kmh > 0 else 0.0
@@ -249,7 +249,7 @@ class DrumPlant:
         if self.mode == "stepped":
             energy, fx = self._advance_stepped(dt_ns, 2 * math.pi * mean_hz * self.run.drum.radius_m)
         else:
-            energy, fx = self._advance_tabulated(min(a, b), max(a, b), dt, speed_kmh)
+            energy, fx = self._advance_tabulated(min(a, b), max(a, b), speed_kmh)
         alpha = 2 * math.pi * (drum_hz - self.drum_hz) / dt if dt_ns else 0.0
         self.drum_hz, self.angle_rad, self.t_ns = drum_hz, b, t_ns
         self.energy_dissipated_J += energy
