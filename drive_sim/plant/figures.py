@@ -17,6 +17,14 @@ from drive_sim.plant.tire import ray_angles, tire_area
 EXAMPLES = Path(__file__).parent / "examples"
 
 
+def _save(fig, path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def _one_bump(run, height_m=0.05, kmh=None):
     cam = run.cams[0].model_copy(update={"height_m": height_m})
     drum = run.drum if kmh is None else run.drum.model_copy(update={"speed_kmh": kmh})
@@ -67,9 +75,7 @@ def main(argv: list[str]) -> int:
     ax.set(xlabel="time [s]", ylabel="tire force from equilibrium [N]", title="50 mm bump at 12 km/h")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(out / "plant_enveloping.png", dpi=110)
-    plt.close(fig)
+    _save(fig, out / "plant_enveloping.png")
 
     # Wheel lift at 45 km/h.
     lift = simulate(_one_bump(qc, kmh=45.0), 0.6, effects={"wheel_lift": {}, "tire_enveloping": {}})
@@ -85,9 +91,7 @@ def main(argv: list[str]) -> int:
     ax[1].legend(fontsize=8)
     for a in ax:
         a.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(out / "plant_wheel_lift.png", dpi=110)
-    plt.close(fig)
+    _save(fig, out / "plant_wheel_lift.png")
 
     # The ray stair-step: stiffness dA/dδ, naive ray sum vs interpolated contact edge.
     phi = ray_angles(180)
@@ -103,9 +107,7 @@ def main(argv: list[str]) -> int:
     ax.set(xlabel="tire deflection [mm]", ylabel="dA/dδ [m²/m]", title="Area-tire stiffness on a flat road")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(out / "plant_ray_stairstep.png", dpi=110)
-    plt.close(fig)
+    _save(fig, out / "plant_ray_stairstep.png")
 
     # Exact vs lever over a 50 mm bump (front fork).
     ff = _one_bump(load_run(EXAMPLES / "front_fork.yaml"))
@@ -117,9 +119,7 @@ def main(argv: list[str]) -> int:
     ax.set(xlabel="time [s]", ylabel="travel [mm]", title="Front fork, 50 mm bump at 12 km/h: exact vs lever")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(out / "plant_formulations.png", dpi=110)
-    plt.close(fig)
+    _save(fig, out / "plant_formulations.png")
 
     print(formulation_table())
     return 0
