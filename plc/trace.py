@@ -27,7 +27,7 @@ from __future__ import annotations
 import json
 import re
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, Iterator
 
 import numpy as np
 
@@ -35,7 +35,8 @@ from plc.errors import ReplayError
 from plc.memory import Memory
 from plc.tags import TagTable
 from plc.trace_delta import DeltaState
-from plc.trace_segments import INDEX_ROW, CompactTraceReader, CompactTraceWriter, Frame, is_compact_trace
+from plc.trace_segments import (INDEX_ROW, CompactTraceReader, CompactTraceWriter, Frame, check_trace_dir,
+                                 is_compact_trace)
 
 BLOCK = 16
 FORMAT = "camdrum-trace/1"
@@ -103,13 +104,72 @@ class TraceWriter:
         self.close()
 
 
-def open_writer(path: str | Path, max_bytes: int | None = None,
-                keep_ns: int | None = None) -> TraceWriter | CompactTraceWriter:
-    """A writer for `path`: JSON Lines if it ends in ``.jsonl``, else a compact trace directory."""
+class GuardedWriter:
+    """A trace opened at its first record, and whose failure (a full disk, a lost mount) ends the trace, not the run.
+
+    `opener()` makes the real writer when the header comes, i.e. when the CPU starts: a run
+    refused before that leaves whatever is at the trace's path as it was. At the first
+    `OSError` the trace is closed where it stands: what was written before stays readable
+    (either format loses at most the record being written), later records are dropped,
+    `error` says what happened, and `on_error(text)` hears it once. A recorder must not stop
+    a machine because its disk filled.
+    """
+
+    records = None
+
+    def __init__(self, path: str | Path, opener: Any, on_error: Any = None) -> None:
+        self.path, self.opener, self.on_error = Path(path), opener, on_error
+        self.writer: TraceWriter | CompactTraceWriter | None = None
+        self.error: str | None = None
+
+    def write(self, record: dict[str, Any]) -> None:
+        if self.error is not None:
+            return
+        try:
+            if self.writer is None:
+                self.writer = self.opener()
+            self.writer.write(record)
+        except (OSError, ReplayError) as exc:       # ReplayError: the place was taken since it was checked
+            where = f"scan {record['scan']}" if "scan" in record else f"the {record.get('kind')} record"
+            self.error = f"stopped at {where}: {getattr(exc, 'strerror', None) or exc}"
+            try:
+                if self.writer is not None:
+                    self.writer.close()
+            except OSError:
+                pass                   # the same disk: what is on it already is all there will be
+            if self.on_error is not None:
+                self.on_error(f"trace {self.path}: {self.error}; the run goes on without a trace")
+
+    def close(self) -> None:
+        if self.error is None and self.writer is not None:
+            try:
+                self.writer.close()
+            except OSError as exc:
+                self.error = f"not finished: {exc.strerror or exc}"
+
+    def kept(self) -> dict[str, Any]:
+        kept = self.writer.kept() if self.writer is not None else {"path": str(self.path), "bytes": None,
+                                                                    "records": 0, "dropped_records": 0}
+        return {**kept, "error": self.error} if self.error is not None else kept
+
+
+def check_writer(path: str | Path, max_bytes: int | None = None, keep_ns: int | None = None) -> None:
+    """Refuse, touching nothing, what `open_writer` would refuse."""
     if Path(path).suffix == ".jsonl":
         if max_bytes is not None or keep_ns is not None:
             raise ReplayError(f"{path}: a JSON Lines trace cannot be bounded; "
                               "give a trace path without .jsonl for a compact, bounded trace")
+        if Path(path).is_dir():
+            raise ReplayError(f"{path}: a directory; a JSON Lines trace is a file")
+    else:
+        check_trace_dir(path)
+
+
+def open_writer(path: str | Path, max_bytes: int | None = None,
+                keep_ns: int | None = None) -> TraceWriter | CompactTraceWriter:
+    """A writer for `path`: JSON Lines if it ends in ``.jsonl``, else a compact trace directory."""
+    check_writer(path, max_bytes, keep_ns)
+    if Path(path).suffix == ".jsonl":
         return TraceWriter(path)
     return CompactTraceWriter(path, max_bytes=max_bytes, keep_ns=keep_ns)
 
@@ -127,14 +187,41 @@ def open_trace(path: str | Path) -> "JsonlTraceReader | CompactTraceReader":
 
 
 class JsonlTraceReader:
-    """A JSON Lines trace behind the compact reader's interface: one frame holding every record."""
+    """A JSON Lines trace behind the compact reader's interface: one frame holding every record.
+
+    `records()` streams the file a line at a time, so a replay or an export of a long run holds
+    one record, not the run; `frames` (its one row) takes one pass to count. Only `frame(0)`,
+    which the browser replay asks for, holds every record in memory.
+    """
+
+    first_record = 0
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
-        self.header, self._records = read_jsonl(path)
-        times = [r.get("t_ns", 0) for r in self._records] or [0]
-        self.frames = np.array([(0, len(self._records), times[0], times[-1], 0, 0, 0)], INDEX_ROW)
-        self.first_record, self.end_record = 0, len(self._records)
+        with open(self.path, encoding="utf-8") as f:
+            first = f.readline()
+        try:
+            head = [json.loads(first)] if first.strip() else []
+        except json.JSONDecodeError:
+            head = []
+        self.header = split_header(head, str(path))[0]
+        self._frames: np.ndarray | None = None
+        self._all: list[dict[str, Any]] | None = None
+
+    @property
+    def frames(self) -> np.ndarray:
+        if self._frames is None:
+            count, t0, t1 = 0, None, 0
+            for rec in self.records():
+                t1 = rec.get("t_ns", 0)
+                t0 = t1 if t0 is None else t0
+                count += 1
+            self._frames = np.array([(0, count, t0 or 0, t1, 0, 0, 0)], INDEX_ROW)
+        return self._frames
+
+    @property
+    def end_record(self) -> int:
+        return int(self.frames["count"][0])
 
     def frame_of_record(self, ri: int) -> int:
         return 0
@@ -143,10 +230,28 @@ class JsonlTraceReader:
         return 0
 
     def frame(self, i: int) -> Frame:
-        return Frame(0, DeltaState().keyframe(), self._records)
+        if self._all is None:
+            self._all = list(self.records())
+        return Frame(0, DeltaState().keyframe(), self._all)
 
-    def records(self, start: int | None = None):
-        return iter(self._records[start or 0:])
+    def first_values(self) -> dict[str, Any]:
+        return {}
+
+    def records(self, start: int | None = None) -> Iterator[dict[str, Any]]:
+        """The records from index `start` on; a torn last line (a killed writer) is dropped."""
+        with open(self.path, encoding="utf-8") as f:
+            f.readline()
+            pending = None                          # a line that did not parse, and its number
+            for number, line in enumerate(f, 2):
+                if pending is not None:
+                    raise ReplayError(f"{self.path}:{pending}: not a JSON trace record")
+                try:
+                    rec = json.loads(line)
+                except json.JSONDecodeError:
+                    pending = number
+                    continue
+                if number - 2 >= (start or 0):
+                    yield rec
 
 
 def read_trace(path: str | Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
@@ -154,20 +259,6 @@ def read_trace(path: str | Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     reader = open_trace(path)
     header = {k: v for k, v in reader.header.items() if k != "container"}
     return header, list(reader.records())
-
-
-def read_jsonl(path: str | Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
-    """The header and the records of a JSON Lines trace; a torn last line (killed writer) is dropped."""
-    lines = Path(path).read_text(encoding="utf-8").splitlines()
-    records = []
-    for number, line in enumerate(lines, 1):
-        try:
-            records.append(json.loads(line))
-        except json.JSONDecodeError:
-            if number == len(lines):
-                break
-            raise ReplayError(f"{path}:{number}: not a JSON trace record") from None
-    return split_header(records, str(path))
 
 
 def split_header(records: list[dict[str, Any]], source: str) -> tuple[dict[str, Any], list[dict[str, Any]]]:
@@ -294,6 +385,8 @@ def format_kept(kept: dict[str, Any]) -> str:
     if kept.get("dropped_records"):
         text += (f"; bounds dropped the oldest {kept['dropped_records']} records "
                  f"({kept['dropped_segments']} segments, {kept['dropped_bytes'] / 1e6:.2f} MB)")
+    if kept.get("error"):
+        text += f"; INCOMPLETE, {kept['error']}"
     return text
 
 

@@ -76,6 +76,17 @@ def is_compact_trace(path: str | Path) -> bool:
     return (Path(path) / HEADER_FILE).is_file()
 
 
+def check_trace_dir(path: str | Path) -> None:
+    """Refuse a place a compact trace must not go (a file; a directory holding something else), touching nothing."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ReplayError(f"{path}: a compact trace is a directory, and this is a file "
+                          "(give a new name, or one ending in .jsonl for a JSON Lines trace)")
+    if path.is_dir() and any(path.iterdir()) and not is_compact_trace(path):
+        raise ReplayError(f"{path}: directory is not empty and holds no compact trace; "
+                          "refusing to write a trace into it")
+
+
 class CompactTraceWriter:
     """Writes trace records into a compact trace directory (see the module docstring).
 
@@ -89,14 +100,9 @@ class CompactTraceWriter:
                  frame_records: int = FRAME_RECORDS, segment_bytes: int | None = None,
                  level: int = LEVEL) -> None:
         self.path = Path(path)
-        if self.path.exists() and not self.path.is_dir():
-            raise ReplayError(f"{self.path}: a compact trace is a directory, and this is a file "
-                              "(give a new name, or one ending in .jsonl for a JSON Lines trace)")
+        check_trace_dir(self.path)
         self.path.mkdir(parents=True, exist_ok=True)
         if any(self.path.iterdir()):
-            if not is_compact_trace(self.path):
-                raise ReplayError(f"{self.path}: directory is not empty and holds no compact trace; "
-                                  "refusing to write a trace into it")
             for _, seg in _segments(self.path):
                 seg.unlink()
                 seg.with_suffix(".idx").unlink(missing_ok=True)
@@ -135,7 +141,12 @@ class CompactTraceWriter:
         if self._cobj is None:
             self._open_frame(record)
         cobj = self._cobj
-        self._emit(cobj.compress(self._pack(self.state.encode(record))) + cobj.flush(zstandard.COMPRESSOBJ_FLUSH_BLOCK))
+        data = cobj.compress(self._pack(self.state.encode(record))) + cobj.flush(zstandard.COMPRESSOBJ_FLUSH_BLOCK)
+        try:
+            self._emit(data)
+        except OSError:
+            self.state.records -= 1          # it never reached the disk: `kept()` says what is there
+            raise
         self._count += 1
         self._last_t = record.get("t_ns", self.state.t_ns)
         if self._count >= self.frame_records:
@@ -212,8 +223,11 @@ class CompactTraceWriter:
                    + self._cobj.compress(key) + self._cobj.flush(zstandard.COMPRESSOBJ_FLUSH_BLOCK))
 
     def _emit(self, data: bytes) -> None:
-        self._file.write(data)
-        self._offset += len(data)
+        view = memoryview(data)
+        while view:                      # an unbuffered write may be short (a full disk): the rest
+            written = self._file.write(view)    # goes again, and raises the disk's error
+            self._offset += written
+            view = view[written:]
 
     def _finish_frame(self) -> None:
         self._emit(self._cobj.flush(zstandard.COMPRESSOBJ_FLUSH_FINISH))
@@ -400,6 +414,10 @@ class CompactTraceReader:
             self._cache.pop(next(iter(self._cache)))
         self._cache[first] = frame
         return frame
+
+    def first_values(self) -> dict[str, Any]:
+        """Every tag's value before the first record kept (tags never changed are left out: zero)."""
+        return self.frame(0).key["values"] if len(self.frames) else {}
 
     def records(self, start: int | None = None) -> Iterator[dict[str, Any]]:
         """The records from index `start` (default: the first kept) to the end."""

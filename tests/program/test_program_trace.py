@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from hmi.replay import Replay
 from networks.main_job import main
@@ -95,3 +96,66 @@ def test_both_formats_replay_a_run_alike_and_report_the_same_first_difference(h,
         assert same.identical and same.scans == s.cpu.scan_count
         reports[name] = replay(tmp_path / name, program_factory(h.program((45, 3))), tags).difference
     assert reports["t"] is not None and reports["t"] == reports["t.jsonl"]
+
+
+def test_a_disk_that_fills_ends_the_trace_not_the_run(tmp_path):
+    """A run whose trace cannot grow past 60 kB (a file-size limit, as a full disk): it runs to the end,
+    says where the trace stopped, and the trace replays up to there."""
+    resource = pytest.importorskip("resource")
+    trace, out = tmp_path / "trace", tmp_path / "s.json"
+
+    def small_disk():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)             # EFBIG, not a killed process
+        resource.setrlimit(resource.RLIMIT_FSIZE, (60_000, 60_000))
+
+    run = subprocess.run([sys.executable, "-m", "networks.cli", "run", "--plant", "standin", "--trace", str(trace),
+                          "--json", str(out)], cwd=tmp_path, env={**os.environ, "PYTHONPATH": str(REPO)},
+                         preexec_fn=small_disk, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0 and "Traceback" not in run.stderr, run.stderr
+    assert "warning: trace" in run.stderr and "the run goes on without a trace" in run.stderr
+    summary = json.loads(out.read_text())
+    assert summary["completed"] and summary["trace"]["error"].startswith("stopped at scan")
+    assert "INCOMPLETE, stopped at scan" in run.stdout
+    reader = open_trace(trace)
+    assert 100 < reader.end_record == summary["trace"]["records"] < summary["scans"]
+    report = replay(trace, program_factory("demo"))
+    assert report.identical and report.scans == reader.end_record - 1
+
+
+def test_a_trace_that_cannot_be_written_is_refused_at_start(tmp_path, capsys):
+    (tmp_path / "file").write_text("")
+    assert main(["-q", "--trace", str(tmp_path / "file" / "trace")]) == 2
+    err = capsys.readouterr().err
+    assert "--trace" in err and "cannot write a trace there" in err and "Traceback" not in err
+    assert main(["-q", "--no-trace", "--trace-max", "1G"]) == 2
+    assert "--no-trace writes no trace" in capsys.readouterr().err
+
+
+def test_a_new_run_keeps_the_last_trace_and_a_refused_one_touches_nothing(tmp_path, capsys):
+    """The 3 a.m. stop survives the morning's restart (and a mistyped one before it)."""
+    trace = tmp_path / "trace"
+    run = ["--plant", "standin", "--trace", str(trace)]
+    assert main([*run, "--timeout", "2"]) == 1
+    first = open_trace(trace).end_record
+    assert main([*run, "--timeout", "1", "--rotations", "sometimes"]) == 2          # refused before it started
+    assert open_trace(trace).end_record == first and not (tmp_path / "trace.previous").exists()
+    capsys.readouterr()
+    assert main([*run, "--timeout", "3"]) == 1
+    assert f"the previous run's trace is kept as {trace}.previous" in capsys.readouterr().err
+    assert open_trace(tmp_path / "trace.previous").end_record == first
+    second = open_trace(trace).end_record
+    assert main([*run, "-q", "--timeout", "1"]) == 1                                 # one generation is kept
+    assert open_trace(tmp_path / "trace.previous").end_record == second > first
+    jsonl = ["--plant", "standin", "-q", "--timeout", "1", "--trace", str(tmp_path / "t.jsonl")]
+    assert main(jsonl) == 1 and main(jsonl) == 1
+    assert len(read_trace(tmp_path / "t.previous.jsonl")[1]) == len(read_trace(tmp_path / "t.jsonl")[1])
+
+
+def test_what_is_in_the_way_of_the_previous_trace_is_refused_not_deleted(tmp_path, capsys):
+    trace = tmp_path / "trace"
+    assert main(["--plant", "standin", "-q", "--timeout", "1", "--trace", str(trace)]) == 1
+    (tmp_path / "trace.previous").mkdir()
+    (tmp_path / "trace.previous" / "mine.txt").write_text("mine")
+    assert main(["--plant", "standin", "-q", "--timeout", "1", "--trace", str(trace)]) == 2
+    assert "in the way of keeping the previous run's trace" in capsys.readouterr().err
+    assert (tmp_path / "trace.previous" / "mine.txt").read_text() == "mine" and open_trace(trace).end_record > 0
