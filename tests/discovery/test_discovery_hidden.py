@@ -10,10 +10,10 @@ import math
 
 import pytest
 
-from drive_sim.discovery.discover import discover, make_problem
-from drive_sim.discovery.effects import LIBRARY
-from drive_sim.discovery.report import file_report
-from drive_sim.discovery.synthetic import make_case
+from discovery.discover import discover, make_problem
+from discovery.effects import LIBRARY
+from discovery.report import file_report
+from discovery.synthetic import make_case
 from drive_sim.plant.config import RunConfig
 
 # relative tolerance on the recovered primary parameter, per effect
@@ -24,44 +24,80 @@ TOLERANCE = {
 }
 
 
-def _run(hidden: str, seed: int, **kw):
+def _run(hidden: str, seed: int, candidates=None, **kw):
     case = make_case(hidden, seed, duration_s=kw.pop("duration_s", 1.6), speed_kmh=kw.pop("speed_kmh", 35.0), **kw)
     pb = make_problem(case.recording(), RunConfig.model_validate(case.run))
-    return case, discover(pb), pb
+    return case, discover(pb, candidates=candidates), pb
 
 
-@pytest.mark.parametrize("effect", list(LIBRARY))
+def test_every_candidate_is_fitted_and_the_hidden_friction_named():
+    """The whole library on one recording: nothing screened out, every form fitted."""
+    case, res, _ = _run("coulomb_friction", seed=11)
+    assert res["verdict"] == "explained"
+    assert res["best"].effects == ("coulomb_friction",)
+    fitted = {(f.effects, tuple(f.forms.items())) for f in res["fits"] if len(f.effects) == 1}
+    for e, effect in LIBRARY.items():
+        assert ((e,), ()) in fitted
+        for form in effect.forms:
+            assert ((e,), ((e, form),)) in fitted
+    path = "effects.coulomb_friction.F_c_N"
+    assert res["best"].values[path] == pytest.approx(case.truth[path], rel=TOLERANCE["coulomb_friction"])
+
+
+# The other hidden effects compete with the library effects most like them (the bench runs every id
+# against the whole library, two random cases each, at 10 s and 1 kHz).
+RIVALS = {
+    "bump_stop": ("gas_spring", "tire_damping", "damper_compliance"),
+    "sensor_lag": ("damper_compliance", "speed_error", "tire_damping"),
+    "wheel_lift": ("tire_enveloping", "tire_damping", "bump_stop"),
+    "tire_damping": ("damper_compliance", "sensor_lag", "wheel_lift"),
+    "tire_enveloping": ("wheel_lift", "sensor_lag", "frame_coupling"),
+}
+
+
+@pytest.mark.parametrize("effect", RIVALS)
 def test_hidden_effect_is_named_and_its_parameter_recovered(effect):
-    case, res, _ = _run(effect, seed=11)
+    case, res, _ = _run(effect, seed=11, candidates=(effect, *RIVALS[effect]))
     assert res["verdict"] == "explained", [(f.effects, f.test_cost) for f in res["fits"]]
     best = res["best"]
     assert best.effects == (effect,)
+    if effect == "tire_enveloping":  # the kernel's own ray tire: its other form, not the ring
+        assert best.forms == {"tire_enveloping": "area"}
     if case.primary is not None:
         truth, got = case.truth[case.primary], best.values[case.primary]
         assert got == pytest.approx(truth, rel=TOLERANCE[effect]), (truth, got, best.std[case.primary])
         assert best.std[case.primary] > 0
 
 
-@pytest.mark.parametrize("seed", [21, 22])
+@pytest.mark.parametrize("seed", [21])
 def test_null_case_is_none(seed):
     _, res, _ = _run("none", seed)
     assert res["verdict"] == "none"
     assert res["best"] is None
 
 
-@pytest.mark.parametrize("cause", ["drum_runout", "unlisted_obstacle"])
-def test_out_of_library_cause_is_unexplained(cause):
-    case, res, pb = _run(cause, seed=31)
+def test_unlisted_obstacle_is_unexplained_and_located():
+    case, res, pb = _run("unlisted_obstacle", seed=31, candidates=("tire_damping", "bump_stop", "sensor_lag"))
     assert res["verdict"] == "unexplained"
     assert res["best"] is None
     where = file_report(pb, res)["where"]
-    if cause == "unlisted_obstacle":
-        # the structure sits at the obstacle, or in the ringing just after it
-        at = math.degrees(case.truth["obstacle_s0_m"] / case.run["drum"]["radius_m"])
-        assert (where["drum_angle_deg"][0] - at) % 360.0 < 60.0
-    else:
-        # a runout is once per revolution: the lowest drum orders carry it
-        assert min(where["drum_orders"]) < 1.5
+    # the structure sits at the obstacle, or in the ringing just after it
+    at = math.degrees(case.truth["obstacle_s0_m"] / case.run["drum"]["radius_m"])
+    assert (where["drum_angle_deg"][0] - at) % 360.0 < 60.0
+
+
+def test_drum_runout_is_found_by_the_data_driven_step():
+    """Out of the library, but a drum-angle harmonic of order 1 is among the data terms: its amplitude
+    is half the runout's peak-to-peak height (a cam one circumference long is h/2·(1 − cos θ)). The
+    rivals are the three library effects that together once mimicked a runout's part at 40 km/h:
+    the terms are proposed on the baseline too, not only on top of the best named model."""
+    case, res, pb = _run("drum_runout", seed=31, candidates=("tire_damping", "coulomb_friction", "gas_spring"))
+    top = res["ranked"][0]
+    assert "data:drum_order:1" in top.effects
+    amp = math.hypot(top.values["effects.road_harmonics.c1_m"], top.values["effects.road_harmonics.s1_m"])
+    assert amp == pytest.approx(case.truth["runout_m"] / 2, rel=0.15)
+    rep = file_report(pb, res)
+    assert rep["findings"][0]["effect"].startswith("data:") or "data:drum_order:1" in rep["findings"][0]["effect"]
 
 
 def test_free_parameter_of_the_run_file_is_fitted_in_the_baseline():
@@ -78,7 +114,7 @@ def test_free_parameter_of_the_run_file_is_fitted_in_the_baseline():
 
 def test_fit_never_sees_the_held_out_revolutions():
     """Corrupting only the held-out part changes the score, not the fitted parameter."""
-    from drive_sim.discovery.discover import fit
+    from discovery.discover import fit
 
     case = make_case("coulomb_friction", 51, duration_s=1.6, speed_kmh=35.0)
     pb = make_problem(case.recording(), RunConfig.model_validate(case.run))

@@ -3,12 +3,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .report import save_figure
+from .report import save_figure, strip_private
 
 
 def public(result: dict) -> dict:
-    """The JSON part of a dyno result (drops the fitted model objects)."""
-    return {k: v for k, v in result.items() if not k.startswith("_")}
+    """The JSON part of a dyno result (drops the fitted model objects and internal keys)."""
+    return strip_private(result)
 
 
 def plots(result: dict, out_dir: str | Path, prefix: str = "discovery_dyno") -> list[Path]:
@@ -19,11 +19,11 @@ def plots(result: dict, out_dir: str | Path, prefix: str = "discovery_dyno") -> 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     models, data = result["_models"], result["_data"]
-    best = tuple(result["findings"][0]["effects"]) if result["findings"] else ()
+    best = result["findings"][0]["_key"] if result["findings"] else ()
     made = []
 
     # 1. held-out error of every candidate
-    cands = sorted(result["candidates"], key=lambda c: c["heldout_rmse"])
+    cands = sorted(result["candidates"], key=lambda c: c["heldout_rmse"])[:25]
     fig, ax = plt.subplots(figsize=(8, 0.35 * len(cands) + 1.2))
     names = ["+".join(c["effects"]) or "baseline (table of v)" for c in cands]
     ax.barh(names, [c["heldout_rmse"] for c in cands], color=["C3" if not c["effects"] else "C0" for c in cands])
@@ -97,7 +97,8 @@ def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None
     if result["findings"]:
         f = result["findings"][0]
         lines.append(f"Best by the information criterion: **{f['effect']}**, held-out gain "
-                     f"{100 * f['gain']:.0f} % (RMSE {f['evidence']['heldout_rmse_N']:.1f} N).")
+                     f"{100 * f['gain']:.0f} % (RMSE {f['evidence']['heldout_rmse_N']:.1f} N): "
+                     f"{f['evidence']['meaning']}.")
         lines += ["", "| parameter | value | ± 1σ |", "|---|---|---|"]
         for k, v in f["parameters"].items():
             lines.append(f"| {k} | {v:.4g} | {f['uncertainty'][k]:.2g} |")
