@@ -44,7 +44,7 @@ from plc.clock import RealClock, VirtualClock
 from plc.comm import cli as comm_cli
 from plc.config import CPUConfig
 from plc.cpu import CPU
-from plc.errors import PLCError
+from plc.errors import PLCError, ProgramError
 from plc.modbus import Port
 from plc.modbus_link import InProcessLink, LineSettings, SerialLink
 from plc.tags import TagTable
@@ -187,6 +187,7 @@ class Session:
     """The CPU clock at start-up (at build time until then): scripted times and PLC times count from it."""
     _closers: list = field(default_factory=list)
     _last_progress: float = 0.0
+    cpu_stop_s: float | None = None     # PLC time at which the CPU went to STOP by itself
 
     @property
     def elapsed_s(self) -> float:
@@ -248,7 +249,10 @@ class Session:
         report_every = 10.0
         counted = "~" if self.rotations is not None and self.rotations.estimate else ""
         while self.cpu.now_ns < end and self.cpu.mode == "RUN" and not (interrupted and interrupted()):
-            self.step()
+            try:
+                self.step()
+            except ProgramError:        # the CPU is in STOP now; the summary says why
+                break
             if self.completed and self._stopped() and not self.cpu.read("Program_Active"):
                 break
             now_s = self.elapsed_s
@@ -261,6 +265,9 @@ class Session:
                               f"{self.cpu.read('Count_Limit')}{note}, {self.cpu.read('Speed_Actual_kmh'):.2f} km/h, "
                               f"{self.cpu.read('Time_Remaining_s'):.0f} s to go"
                               + (f"; rotation source: {problem}" if problem else ""))
+        if self.cpu.mode == "STOP":
+            self.cpu_stop_s = round(self.elapsed_s, 3)
+            self.progress(f"CPU in STOP: {self.cpu.stop_reason}")
         return self.completed
 
     def stop_drive(self, wait_s: float = STOP_WAIT_S) -> str:
@@ -308,6 +315,7 @@ class Session:
                  "error_kmh": round(s.speed_kmh_reached - s.speed_kmh_wanted, 4)}
                 for s in self.observer.steps
             ],
+            "cpu": {"mode": cpu.mode, "stop_reason": cpu.stop_reason, "stopped_at_s": self.cpu_stop_s},
             "rotation_source": self._rotation_summary(),
             "stops": self.observer.stops,
             "refused_starts": self.observer.refusals,
@@ -481,6 +489,10 @@ def format_summary(summary: dict) -> str:
     lines.append("")
     lines.append("stops: " + (", ".join(f"{x['reason']} at {x['t_s']:.1f} s ({x['rotations']} rot)"
                                         for x in summary["stops"]) or "none"))
+    cpu = summary["cpu"]
+    if cpu["stopped_at_s"] is not None:
+        lines.append(f"CPU in STOP at {cpu['stopped_at_s']:.1f} s: {cpu['stop_reason']}; outputs at their safe values "
+                     "and no more requests to the drive: CHECK THAT THE DRUM HAS STOPPED")
     for r in summary["refused_starts"]:
         lines.append(f"start refused at {r['t_s']:.1f} s: {r['why']}")
     stop = summary.get("interrupted")

@@ -81,3 +81,36 @@ def test_camdrum_run_realtime_over_a_pty_pair(tmp_path):
     summary = json.loads(out.read_text())
     assert summary["completed"] and summary["rotations"] >= 2
     assert summary["modbus"]["by_status"].get("16#0000", 0) > 20
+
+
+@pytest.mark.parametrize("fault", ["overrun", "exception"])
+def test_a_cpu_that_goes_to_stop_mid_run_is_said_in_the_summary(fault):
+    """Two overruns in one cycle (S7: STOP) or a network that raises: the run ends, and the summary says so."""
+    from networks.main_job import build_session, format_summary
+
+    session = build_session("demo", verbose=False)
+    session.step()                      # the first scan compiles the ladder networks
+    net = session.cpu.program.networks[26]
+    original = net.run
+
+    def hang_after_3s(s):
+        original(s)
+        if session.elapsed_s >= 3.0:
+            if fault == "overrun":
+                session.cpu.clock.consume(400_000_000)      # 400 ms in one cycle, over 2 × 150 ms
+            else:
+                raise ZeroDivisionError("division by zero")
+
+    net.run = hang_after_3s
+    try:
+        assert session.run_program(timeout_s=20.0) is False
+    finally:
+        session.close()
+    summary = session.summary()
+    assert summary["cpu"]["mode"] == "STOP"
+    assert 3.0 <= summary["cpu"]["stopped_at_s"] < 3.5
+    expected = "maximum cycle time 150 ms exceeded twice" if fault == "overrun" else "division by zero"
+    assert expected in summary["cpu"]["stop_reason"]
+    text = format_summary(summary)
+    assert f"CPU in STOP at {summary['cpu']['stopped_at_s']:.1f} s: " in text and expected in text
+    assert "CHECK THAT THE DRUM HAS STOPPED" in text
