@@ -144,7 +144,13 @@ def test_every_button_answers_in_the_panels_language(panel, panel_hmi):
         panel.click('[data-tag="Stop_Button"]')
         expect(toast).to_have_class("warn", timeout=6000)
         expect(toast).to_have_text("Ingen bekräftelse inom 2 s: ingen kontakt med frekvensomriktaren")
-    assert [a["outcome"] for a in hmi.audit.read()] == ["done", "unconfirmed"]
+        hmi.link.values |= {"Comm_Fault": False, "Write_Request": False}
+        reset, shown = panel.locator('[data-tag="Reset_Button"]').bounding_box(), toast.bounding_box()
+        assert reset["x"] + reset["width"] > shown["x"] and reset["y"] + reset["height"] > shown["y"], \
+            "the message sits over Nollställ at 800 × 480"
+        panel.click('[data-tag="Reset_Button"]', timeout=3000)     # a message never blocks a button under it
+        expect(toast).to_have_class("ok")
+    assert [a["outcome"] for a in hmi.audit.read()] == ["done", "unconfirmed", "done"]
 
 
 def test_a_refused_start_says_so_in_red(panel, panel_hmi):
