@@ -57,10 +57,11 @@ tags:
     access: read
     screen: [program, temperature]
     description: 'Stop trigger: an active thermometer is broken (network 27, inferred)'
+  - {name: Stop_Write_Fault, address: '%M11.0', type: Bool, access: read, screen: [root, program], description: 'Stop trigger: a speed or run write to the running drive failed (network 5); the next start clears it'}
   - {name: Stop_Comm, address: '%M51.5', type: Bool, access: read, screen: program, description: 'Stop trigger: communication lost while running (network 15, inferred)'}
   - {name: Run_Pulse, address: '%M51.7', type: Bool, access: read, screen: program, description: 'Network 22''s 500 ms run pulse holds the start (ends early if a stop comes)'}
-  - {name: Stop_Reason, address: '%MW52', type: Int, access: read, min: 0, max: 5, screen: program, description: 'Last stop: 0 none, 1 count limit, 2 temperature, 3 stop button, 4 thermocouple fault, 5 comm
-      loss'}
+  - {name: Stop_Reason, address: '%MW52', type: Int, access: read, min: 0, max: 6, screen: program, description: 'Last stop: 0 none, 1 count limit, 2 temperature, 3 stop button, 4 thermocouple fault, 5 comm
+      loss, 6 write failed'}
   - {name: Stop_Count, address: '%MW54', type: Int, access: read, min: 0, max: 32767, screen: program, description: Stops since start-up}
   - {name: Speed_Wanted_kmh, address: '%MD56', type: Real, access: read, unit: km/h, screen: program, description: Wanted tangential drum speed (network 23)}
   - {name: Drum_Hz_Wanted, address: '%MD60', type: Real, access: read, unit: Hz, screen: program, description: Wanted rotational frequency of the drum (network 23)}
@@ -206,6 +207,7 @@ tags:
   - {name: Step_Trigger, address: '%M330.2', type: Bool, access: read, description: 'Next step written: reset the step counter (network 16 -> 19)'}
   - {name: Write_Pending, address: '%M330.3', type: Bool, access: read, description: 'Some write command is requested (network 16): the read cycle waits'}
   - {name: Count_Reset_Request, address: '%M330.4', type: Bool, access: read, description: 'The restart rule asks network 18 to reset the count (network 20 -> 18, next scan)'}
+  - {name: Run_Commanded, address: '%M330.6', type: Bool, access: read, description: 'The drive acknowledged a run and no stop since (network 4): a failed write then needs a stop (network 5)'}
   - {name: Run_Pulse_Stale, address: '%M330.5', type: Bool, access: read, description: 'The count-limit trigger stood at the start press: the run pulse waits for the reset (network 22)'}
   - {name: Bus_Owner, address: '%MW332', type: Int, access: read, min: 0, max: 2, description: 'Who holds the bus: 0 nobody, 1 read cycle, 2 write'}
   - {name: Read_Step, address: '%MW334', type: Int, access: read, min: 0, max: 8, description: Read-cycle step (networks 6-14)}

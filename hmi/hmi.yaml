@@ -12,6 +12,11 @@ alarms:
     class: fault
     text: "Fel i frekvensomriktaren: den vägrade ett kommando; återställs med Initiering"
     text_en: "Drive fault: the drive refused a command; reset it with Initialise"
+  - id: write_fault
+    when: Stop_Write_Fault == true
+    class: fault
+    text: "Skrivfel: frekvensomriktaren tog inte emot ett kommando under körning; den har stoppats"
+    text_en: "Write fault: the running drive did not take a command; it has been stopped"
   - id: temperature_stop
     when: Stop_Temperature == true
     class: fault

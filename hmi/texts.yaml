@@ -150,6 +150,7 @@ lists:
     3: {sv: Stoppknappen, en: Stop button}
     4: {sv: Termoelementfel, en: Thermocouple fault}
     5: {sv: Kommunikationen bröts, en: Communication lost}
+    6: {sv: Skrivning till omriktaren misslyckades, en: A write to the drive failed}
   Drive_Mode:
     0: {sv: Okänt, en: Unknown}
     1: {sv: "Manuell (ratten)", en: "Manual (knob)"}

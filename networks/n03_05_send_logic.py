@@ -10,19 +10,22 @@ waits until the read step in progress has finished (Bus_Owner back to 0), then:
 - N5 on ERROR clears the request too; a failed stop is asked for again, a failed
   start drops the active bit and the motor-fan bit so nothing stays "running"
   that the drive refused, and a refusal as faulted (exception 04, STATUS
-  16#8384) lights the drive-fault light.
+  16#8384) lights the drive-fault light. A speed or run write that fails while
+  the drive runs (a step change, a second start) raises the write-fault stop
+  trigger instead: the drive would go on at the old speed, so network 17 sends
+  it the stop.
 """
 from __future__ import annotations
 
 from plc.ladder import CMP, NC, NO, R, S, Calc, Coil, Const, LadderNetwork, MOVE, Parallel, Rung
 
-from networks.drive_map import FAULT_RESET, INIT, PRESET_BASE, RUN, SPEED, STOP, DriveMap
+from networks.drive_map import FAULT_RESET, INIT, MANUAL, PRESET_BASE, RUN, SPEED, STOP, DriveMap
 
 IDLE, READING, WRITING = 0, 1, 2
 STATUS_DRIVE_FAULTED = 0x8384
 """Modbus_Master STATUS for exception 04 and above: the drive's "faulted" refusal."""
 
-KIND = {"INIT": INIT, "SPEED": SPEED, "RUN": RUN, "STOP": STOP, "FAULT_RESET": FAULT_RESET}
+KIND = {"INIT": INIT, "MANUAL": MANUAL, "SPEED": SPEED, "RUN": RUN, "STOP": STOP, "FAULT_RESET": FAULT_RESET}
 
 
 def kind(name: str) -> Const:
@@ -62,6 +65,12 @@ class WriteDone(LadderNetwork):
                  Parallel(R("Write_Request"), MOVE(IN=Const(IDLE, "IDLE"), OUT1="Bus_Owner"),
                           MOVE(IN="Write_Kind", OUT1="#kind"))),
         ]
+        rungs += [
+            Rung(NO("#done"), CMP("#kind", "==", kind("RUN")), S("Run_Commanded"),
+                 comment="the drive runs on the program's command"),
+            Rung(NO("#done"), Parallel(CMP("#kind", "==", kind("STOP")), CMP("#kind", "==", kind("MANUAL"))),
+                 R("Run_Commanded"), comment="stopped, or handed back to its knob"),
+        ]
         if self.has_fault_reset:
             rungs.append(Rung(NO("#done"), CMP("#kind", "==", kind("INIT")), S("Req_Fault_Reset"),
                               comment="initialising also clears a drive fault (e.g. after a comm loss)"))
@@ -86,8 +95,11 @@ class WriteFailed(LadderNetwork):
                           MOVE(IN="Write_Kind", OUT1="#kind"))),
             Rung(NO("#failed"), CMP("#kind", "==", kind("STOP")), S("Req_Stop"), comment="a failed stop is asked again"),
             Rung(NO("#failed"), Parallel(CMP("#kind", "==", kind("SPEED")), CMP("#kind", "==", kind("RUN"))),
-                 Parallel(S("Start_Refused"), R("Program_Active"), R("Motor_Fan"), R("Req_Run")),
-                 comment="a refused start: nothing stays running, network 22 closed the motor fan for it"),
+                 Parallel(R("Program_Active"), R("Motor_Fan"), R("Req_Run"),
+                          (NO("Run_Commanded"), S("Stop_Write_Fault")),
+                          (NC("Run_Commanded"), S("Start_Refused"))),
+                 comment="a refused start: nothing stays running (network 22 closed the motor fan for it); "
+                         "a failed write to a running drive: network 17 stops it"),
             Rung(NO("#failed"), CMP("MB_STATUS", "==", Const(STATUS_DRIVE_FAULTED, "16#8384")), S("Drive_Fault"),
                  comment="exception 04: the drive is faulted"),
         ], comment=__doc__)

@@ -17,7 +17,8 @@ request is loaded for networks 3-5: stop, initialise, fault reset, manual,
 speed, run, presets 1-7. The fault reset is part of initialising, so it goes
 out before any speed or run, however close together the buttons were pressed:
 a drive with a latched fault refuses a run. A stop also displaces a loaded
-write that has not gone out yet.
+write that has not gone out yet; a displaced start or step speed is dropped, not
+put back, so no run follows the stop.
 """
 from __future__ import annotations
 
@@ -80,8 +81,9 @@ class WriteCommands(LadderNetwork):
                  comment="a loaded write stays, unless a stop came since and the write has not gone out"),
             Rung(NO("Write_Request"), NC("#loaded"),
                  Parallel(*((CMP("#kind", "==", Const(kind, "kind")), S(req))
-                            for kind, req in sorted(by_kind.items()) if kind != STOP)),
-                 comment="the displaced write gets its request back"),
+                            for kind, req in sorted(by_kind.items()) if kind not in (STOP, SPEED, RUN))),
+                 comment="the displaced write gets its request back; a start or a step's speed does not: "
+                         "the stop cancels it"),
         ]
         d = self.drive
         preset_select = d.preset_select
@@ -121,7 +123,7 @@ class WriteCommands(LadderNetwork):
             Rung(edge["Program_Button"], Parallel(S("Program_Mode"), R("Manual_Mode")), comment="program control"),
             Rung(edge["Manual_Button"], Parallel(R("Program_Mode"), S("Manual_Mode"), R("Program_Active"),
                                                  S("Req_Manual")), comment="manual: the knob runs the drive"),
-            Rung(edge["Start_Button"], NO("Program_Mode"), Coil("#start"), R("Start_Refused")),
+            Rung(edge["Start_Button"], NO("Program_Mode"), Coil("#start"), R("Start_Refused"), R("Stop_Write_Fault")),
             Rung(NO("#start"), Parallel(NO("Stop_Temperature"), NO("Stop_TC_Fault"), NO("Comm_Fault")), Coil("#blocked"),
                  S("Start_Refused"), comment="no start while a temperature, thermocouple or comm stop stands"),
             Rung(NO("#start"), NC("#blocked"),

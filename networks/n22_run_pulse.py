@@ -10,8 +10,8 @@ stale trigger has gone. Any start also closes the motor-fan relay.
 
 `Run_Pulse` shows the pulse while it holds. It never fights a stop: a stop
 trigger that rises during the pulse (a count limit reached within the 500 ms
-included), the stop button, a comm fault, a start the drive refused, or
-leaving program control ends it for good, so the program stops once.
+included), the stop button, a comm fault, a start the drive refused, a write
+fault, or leaving program control ends it for good, so the program stops once.
 `Run_Pulse_Stale` marks a count-limit trigger that already stood at the press:
 the pulse waits for it to go instead of giving up.
 """
@@ -30,7 +30,7 @@ class RunPulse(LadderNetwork):
             Rung(Parallel(NO("#began"), NO("Run_Pulse_Stale")), NO("Stop_Count_Limit"), Coil("Run_Pulse_Stale"),
                  Coil("#stale"), comment="a count limit that stood at the press: wait for network 18's reset"),
             Rung(Parallel((NO("Stop_Count_Limit"), NC("#stale")), NO("Stop_Temperature"), NO("Stop_TC_Fault"),
-                          NO("Comm_Fault"), NO("Stop_HMI"), NO("Start_Refused"), NC("Program_Mode")),
+                          NO("Comm_Fault"), NO("Stop_HMI"), NO("Start_Refused"), NO("Stop_Write_Fault"), NC("Program_Mode")),
                  Coil("#stop"), comment="anything that ends the pulse for good"),
             Rung(NO("#q"), Parallel(NO("#began"), NO("Run_Pulse")), NC("#stop"), Coil("Run_Pulse"),
                  NC("Stop_Count_Limit"), Parallel(S("Program_Active"), S("Motor_Fan")),

@@ -23,7 +23,8 @@ from unittest import mock
 
 from plc.trace import TraceWriter
 
-EVENT_KINDS = ("press", "temp", "wire_break", "restore", "active", "cooling", "offline", "restart_near_limit")
+EVENT_KINDS = ("press", "temp", "wire_break", "restore", "active", "cooling", "offline", "restart_near_limit",
+               "refuse_write")
 BUTTONS = ("Start_Button", "Stop_Button", "Reset_Button", "Init_Button", "Test_Air", "Test_Fan")
 
 
@@ -155,6 +156,9 @@ class Twin:
             for s in self.both:
                 s.port.link.offline = False
             return ok
+        elif kind == "refuse_write":
+            for s in self.both:
+                s.port.link.tamper = _refuse_next_write(s.port.link)
         elif kind == "restart_near_limit":
             end = self.cpu.now_ns + 3_000_000_000
             while self.cpu.read("Rotations_Since_Reset") < self.cpu.read("Count_Limit") - event[1] \
@@ -169,6 +173,18 @@ class Twin:
     def close(self) -> None:
         for s in self.both:
             s.close()
+
+
+def _refuse_next_write(link):
+    """A tamper for the link: the next single-register write is answered with exception 03, once."""
+    from drive_sim.rtu import with_crc
+
+    def tamper(frame: bytes) -> bytes:
+        if frame[1] != 6:
+            return frame
+        link.tamper = None
+        return with_crc(bytes([frame[0], 0x86, 0x03]))
+    return tamper
 
 
 def run_scenario(program, scenario, cycle_ms: float = 20.0) -> Twin:
@@ -225,6 +241,8 @@ def random_scenario(rng: random.Random) -> list[tuple[float, tuple]]:
             return kind, rng.random() < 0.5, rng.random() < 0.5, rng.uniform(20, 60)
         if kind == "offline":
             return kind, rng.uniform(0.2, 4.5)
+        if kind == "refuse_write":
+            return (kind,)
         return kind, rng.randint(1, 2)
     return [(rng.uniform(0.05, 3.0), event()) for _ in range(rng.randint(3, 8))]
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from plc.program import Network
 
-from networks.drive_map import FAULT_RESET, INIT, PRESET_BASE, RUN, SPEED, STOP, DriveMap
+from networks.drive_map import FAULT_RESET, INIT, MANUAL, PRESET_BASE, RUN, SPEED, STOP, DriveMap
 
 IDLE, READING, WRITING = 0, 1, 2
 STATUS_DRIVE_FAULTED = 0x8384
@@ -53,6 +53,10 @@ class WriteDone(Network):
             s["Write_Request"] = False
             s["Bus_Owner"] = IDLE
             kind = s["Write_Kind"]
+            if kind == RUN:
+                s["Run_Commanded"] = True
+            elif kind in (STOP, MANUAL):
+                s["Run_Commanded"] = False  # stopped, or handed back to its knob
             if kind == INIT and self.has_fault_reset:
                 s["Req_Fault_Reset"] = True  # initialising also clears a drive fault (e.g. comm loss)
             if kind == FAULT_RESET or (kind == INIT and not self.has_fault_reset):
@@ -76,9 +80,12 @@ class WriteFailed(Network):
             if kind == STOP:
                 s["Req_Stop"] = True
             elif kind in (SPEED, RUN):
-                s["Start_Refused"] = True
                 s["Program_Active"] = False
                 s["Motor_Fan"] = False  # network 22 closed it for a start that did not happen
                 s["Req_Run"] = False
+                if s["Run_Commanded"]:
+                    s["Stop_Write_Fault"] = True  # the drive would run on at the old speed: network 17 stops it
+                else:
+                    s["Start_Refused"] = True
             if s["MB_STATUS"] == STATUS_DRIVE_FAULTED:
                 s["Drive_Fault"] = True

@@ -17,7 +17,8 @@ request is loaded for networks 3-5: stop, initialise, fault reset, manual,
 speed, run, presets 1-7. The fault reset is part of initialising, so it goes
 out before any speed or run, however close together the buttons were pressed:
 a drive with a latched fault refuses a run. A stop also displaces a loaded
-write that has not gone out yet.
+write that has not gone out yet; a displaced start or step speed is dropped, not
+put back, so no run follows the stop.
 """
 from __future__ import annotations
 
@@ -66,6 +67,7 @@ class WriteCommands(Network):
             s["Req_Manual"] = True
         if self.pressed(s, "Start_Button") and s["Program_Mode"]:
             s["Start_Refused"] = False
+            s["Stop_Write_Fault"] = False
             blocked = s["Stop_Temperature"] or s["Stop_TC_Fault"] or s["Comm_Fault"]
             if blocked:
                 s["Start_Refused"] = True
@@ -98,7 +100,8 @@ class WriteCommands(Network):
             loaded = s["Write_Kind"]
             if not (s["Req_Stop"] and loaded != STOP and s["Bus_Owner"] != WRITING):
                 return
-            s[self.by_kind[loaded]] = True  # give the displaced write back its request
+            if loaded not in (SPEED, RUN):  # the stop cancels a start or a step's speed
+                s[self.by_kind[loaded]] = True  # give the displaced write back its request
         for req in PRIORITY:
             if s[req]:
                 s[req] = False

@@ -1,9 +1,11 @@
 """Network 17: the stop request.
 
 Once at least one stop trigger is active (count limit N21, temperature N26, the
-HMI stop button, and the inferred thermocouple-fault N27 and comm-loss N15
-triggers), drop the active bit and the motor-fan bit. Each trigger's rising
-edge asks network 16 for a stop write and records why (Stop_Reason).
+HMI stop button, the inferred thermocouple-fault N27 and comm-loss N15
+triggers, and a speed or run write that failed while the drive ran, N5), drop
+the active bit and the motor-fan bit. Each trigger's rising edge asks network
+16 for a stop write and records why (Stop_Reason), and cancels a start or a
+step's speed not yet loaded, so no run goes out after the stop.
 """
 from __future__ import annotations
 
@@ -16,8 +18,10 @@ TRIGGERS = (  # tag, Stop_Reason code
     ("Stop_HMI", 3),
     ("Stop_TC_Fault", 4),
     ("Stop_Comm", 5),
+    ("Stop_Write_Fault", 6),
 )
-REASONS = {1: "count limit", 2: "temperature", 3: "stop button", 4: "thermocouple fault", 5: "comm loss"}
+REASONS = {1: "count limit", 2: "temperature", 3: "stop button", 4: "thermocouple fault", 5: "comm loss",
+           6: "write failed"}
 
 
 class StopRequest(Network):
@@ -38,6 +42,7 @@ class StopRequest(Network):
                 s["Write_Pending"] = True  # networks 6-14 run before 16: no new read before the stop is loaded
                 s["Stop_Reason"] = reason
                 s["Stop_Count"] = min(s["Stop_Count"] + 1, 32767)
+                s["Req_Speed"] = s["Req_Run"] = False  # a start or a step's speed not yet loaded is cancelled
         s["Stop_Request"] = any_active
         if any_active:
             s["Program_Active"] = False

@@ -38,7 +38,7 @@ class RunPulse(Network):
         stale = (began or s["Run_Pulse_Stale"]) and limit
         s["Run_Pulse_Stale"] = stale
         stop = (limit and not stale or s["Stop_Temperature"] or s["Stop_TC_Fault"] or s["Comm_Fault"]
-                or s["Stop_HMI"] or s["Start_Refused"] or not s["Program_Mode"])
+                or s["Stop_HMI"] or s["Start_Refused"] or s["Stop_Write_Fault"] or not s["Program_Mode"])
         holds = q and (began or s["Run_Pulse"]) and not stop
         s["Run_Pulse"] = holds
         if holds and not limit:

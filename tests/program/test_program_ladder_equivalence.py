@@ -49,6 +49,17 @@ def test_the_interlock_properties_random_sequences_give_the_same_trace(scenario)
     assert twin.scans > 100
 
 
+@pytest.mark.parametrize("scenario", [
+    [(1.0, ("refuse_write",)), (0.0, ("press", "Start_Button"))],   # a second start: the drive runs, a write fault
+    [(0.0, ("press", "Stop_Button")), (1.0, ("refuse_write",)), (0.0, ("press", "Start_Button"))],  # a refused start
+], ids=["running", "stopped"])
+def test_a_refused_write_gives_the_same_trace(scenario):
+    twin = run_scenario(PROGRAM, scenario)
+    assert twin.difference is None, str(twin.difference)
+    assert twin.ladder.cpu.read("Stop_Write_Fault") == (len(scenario) == 2)
+    assert twin.ladder.cpu.read("Start_Refused") == (len(scenario) == 3)
+
+
 def test_a_change_in_one_network_is_found_at_its_scan_and_network():
     """The comparison can fail: a legacy network 29 with the motor fan cut off differs from scan one on."""
     from networks.legacy import n29_cooling_relays

@@ -46,12 +46,14 @@ TYPE_K_C = (-270.0, 1372.0)         # network 27: a type K reading outside this 
 WIRE_BREAK = 32767                  # SM 1231: overflow / wire break
 NO_RESPONSE = 0x80C8                # Modbus_Master: no reply after RETRIES
 DRIVE_FAULTED = 0x8384              # Modbus_Master: exception 04 and above
-STOP_CODES = {"Stop_Count_Limit": 1, "Stop_Temperature": 2, "Stop_HMI": 3, "Stop_TC_Fault": 4, "Stop_Comm": 5}
+STOP_CODES = {"Stop_Count_Limit": 1, "Stop_Temperature": 2, "Stop_HMI": 3, "Stop_TC_Fault": 4, "Stop_Comm": 5,
+              "Stop_Write_Fault": 6}
 # NFO Sinus (SPEC §4): register = 0x020C + 4 * ADI; DATA_ADDR = 40001 + register.
 NFO_MODE, NFO_SMODE, NFO_FAULT_RESET = (40001 + 0x020C + 4 * adi for adi in (34, 35, 151))
 NFO_BUS, NFO_RUN_INPUT, NFO_STOP = 3, 0x101, 0
 # Write kinds, as the tag table's Write_Kind describes them.
 INIT, MANUAL, SPEED, RUN, STOP, FAULT_RESET = 1, 2, 3, 4, 5, 6
+PRESET_BASE = 10                    # preset k is kind 10 + k
 
 
 def f32(x: float) -> float:
@@ -113,7 +115,8 @@ def test_n22_a_second_press_during_the_pulse_does_not_extend_it(tags):
         assert b["Run_Pulse"] == (k * 10 < RUN_PULSE_MS)
 
 
-@pytest.mark.parametrize("stop", ["Stop_Temperature", "Stop_TC_Fault", "Comm_Fault", "Stop_HMI", "Start_Refused"])
+@pytest.mark.parametrize("stop", ["Stop_Temperature", "Stop_TC_Fault", "Comm_Fault", "Stop_HMI", "Start_Refused",
+                                  "Stop_Write_Fault"])
 def test_n22_a_stop_during_the_pulse_ends_it_for_good(tags, stop):
     b = Bench(tags, RunPulse())
     b.scan(Program_Mode=True, Start_Button=True)
@@ -419,12 +422,15 @@ def test_n16_the_nfo_writes_are_the_registers_of_spec_4(tags, nfo):
         assert (b["Write_Addr"], b["Write_Data0"], b["Write_Len"]) == (addr, value, 1), req
 
 
-def test_n16_a_stop_displaces_a_loaded_write_that_has_not_gone_out(tags, nfo):
+@pytest.mark.parametrize("kind, req, back", [(RUN, "Req_Run", False), (SPEED, "Req_Speed", False),
+                                            (INIT, "Req_Init", True), (PRESET_BASE + 3, "Req_Preset3", True)])
+def test_n16_a_stop_displaces_a_loaded_write_that_has_not_gone_out(tags, nfo, kind, req, back):
     b = Bench(tags, WriteCommands(nfo))
-    b.scan(Req_Run=True)
-    assert b["Write_Kind"] == RUN
+    b.scan(Program_Mode=True, Step_Number=1, **{req: True})
+    assert b["Write_Kind"] == kind
     b.scan(Req_Stop=True)
-    assert b["Write_Kind"] == STOP and b["Req_Run"]  # the run gets its request back, after the stop
+    # Put back to go after the stop, except a start's or a step's write: no run may follow the stop.
+    assert b["Write_Kind"] == STOP and b[req] == back
     b.scan(Req_Stop=True, Bus_Owner=2, Write_Request=True, Write_Kind=RUN)
     assert b["Write_Kind"] == RUN  # already on the wire: not displaced
 
@@ -480,6 +486,37 @@ def test_n05_a_refused_start_drops_the_active_and_motor_fan_bits(tags, kind):
     assert b["Drive_Fault"]
     b.scan(Bus_Owner=2, MB_ERROR=True, MB_STATUS=0x8381, Write_Kind=STOP, Write_Request=True, Drive_Fault=False)
     assert b["Req_Stop"] and not b["Drive_Fault"]  # a failed stop is asked for again; 01 is no drive fault
+
+
+@pytest.mark.parametrize("kind", [SPEED, RUN])
+@pytest.mark.parametrize("status", [0x8382, NO_RESPONSE])
+def test_n05_a_failed_write_to_a_running_drive_raises_the_write_fault_stop(tags, kind, status):
+    """A step change's speed (or a second start) that fails while the drive runs: not a refused start,
+    a stop trigger (network 17 then sends the stop), and no run left pending to undo it."""
+    b = Bench(tags, WriteFailed(), StopRequest())
+    b.scan(Bus_Owner=2, MB_ERROR=True, MB_STATUS=status, Write_Kind=kind, Write_Request=True,
+           Program_Active=True, Motor_Fan=True, Req_Run=kind == RUN, Run_Commanded=True)
+    assert b["Stop_Write_Fault"] and not b["Start_Refused"]
+    assert b["Req_Stop"] and b["Stop_Reason"] == STOP_CODES["Stop_Write_Fault"] and b["Stop_Count"] == 1
+    assert not b["Program_Active"] and not b["Motor_Fan"] and not b["Req_Run"]
+
+
+def test_n04_the_drive_runs_on_command_from_an_acknowledged_run_to_an_acknowledged_stop_or_manual(tags, nfo):
+    b = Bench(tags, WriteDone(nfo))
+    for kind, commanded in [(SPEED, False), (RUN, True), (SPEED, True), (INIT, True), (STOP, False), (RUN, True),
+                            (MANUAL, False)]:
+        b.scan(Bus_Owner=2, MB_DONE=True, Write_Kind=kind, Write_Request=True)
+        assert b["Run_Commanded"] == commanded, kind
+    b.scan(Bus_Owner=2, MB_DONE=False, MB_ERROR=True, Write_Kind=STOP, Write_Request=True, Run_Commanded=True)
+    assert b["Run_Commanded"]  # a stop that failed has not stopped it
+
+
+def test_n16_a_start_clears_the_write_fault(tags, nfo):
+    b = Bench(tags, WriteCommands(nfo))
+    b.scan(Program_Mode=True, Stop_Write_Fault=True, Start_Button=False)
+    assert b["Stop_Write_Fault"]
+    b.scan(Start_Button=True)
+    assert not b["Stop_Write_Fault"] and b["Req_Run"]
 
 
 def test_n15_three_errors_or_one_no_response_raise_the_comm_fault(tags):
