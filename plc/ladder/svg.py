@@ -26,8 +26,10 @@ CELL_W = 124
 ROW_H = 74
 WIRE_Y = 38
 """Where the wire runs in an element's cell, from its top (labels above, comment below)."""
-BOX_W = 236
-PIN_H = 18
+PIN_MARGIN = 88
+"""Room left and right of a box for its pins' operands: the name, and the address under it."""
+BOX_W = 112 + 2 * PIN_MARGIN
+PIN_H = 30
 RAIL_X = 14
 ON, OFF, UNKNOWN = "#1a9c30", "#1f5fbf", "#444"
 FONT = 'font-family="Arial,Helvetica,sans-serif"'
@@ -139,6 +141,19 @@ class _Painter:
             self.text(cx, bottom, _short(comment, 22), 8.5, colour="#777")
         if self.is_forced(op):
             self.forced_mark(cx + 46, top + 2)
+
+    def pin_labels(self, op, x: float, py: float, anchor: str) -> None:
+        """A box pin's operand: its name over the wire and its address under it; the whole, with the
+        comment, as the tooltip."""
+        name, address, comment = self.tag_info(op)
+        self.out.append("<g>")
+        self.title(op, [name, address, comment])
+        self.text(x, py - 3, _short(name, 17), 8.5, anchor=anchor, weight="bold")
+        if address:
+            self.text(x, py + 9, address, 8, anchor=anchor, colour="#555")
+        if self.is_forced(op):
+            self.forced_mark(x + (2 if anchor == "start" else -13), py + 1)
+        self.out.append("</g>")
 
     def frame(self, el, x, y, w, h) -> None:
         if getattr(el, "id", None) in self.highlight:
@@ -259,7 +274,7 @@ class _Painter:
 
     def box(self, el: Box, x, y, lay) -> None:
         wy = y + lay.wy
-        bx, bw = x + 62, BOX_W - 124
+        bx, bw = x + PIN_MARGIN, BOX_W - 2 * PIN_MARGIN
         top = wy - 14
         rows = max(len(_box_inputs(el)), len(_box_outputs(el)))
         bh = 22 + rows * PIN_H
@@ -279,20 +294,18 @@ class _Painter:
             op = el.pins.get(p)
             if op is not None:
                 self.wire(x + 6, py, bx, py, None if self.status is None else True)
-                name, _, _ = self.tag_info(op)
-                self.text(bx - 4, py - 3, _short(name, 12), 8.5, anchor="end", weight="bold")
+                self.pin_labels(op, bx - 4, py, "end")
             if p in vals and i:
-                self.value_box(x + 2, py + 12, vals[p])
+                self.value_box(x + 2, py + 19, vals[p])
         for i, p in enumerate(_box_outputs(el)):
             py = wy + i * PIN_H
             self.text(bx + bw - 3, py + 4, p, 8.5, anchor="end")
             op = el.outs.get(p)
             if op is not None:
                 self.wire(bx + bw, py, x + lay.w - 6, py, None if self.status is None else True)
-                name, _, _ = self.tag_info(op)
-                self.text(bx + bw + 4, py - 3, _short(name, 12), 8.5, anchor="start", weight="bold")
+                self.pin_labels(op, bx + bw + 4, py, "start")
             if p in vals and i:
-                self.value_box(bx + bw + 4, py + 12, vals[p])
+                self.value_box(bx + bw + 4, py + 19, vals[p])
         doc = getattr(getattr(el, "fn", None), "__doc__", None) or el.__doc__ or ""
         self.title(el, [el.title, doc.strip().splitlines()[0] if doc.strip() else ""])
 

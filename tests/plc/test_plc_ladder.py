@@ -245,7 +245,8 @@ def test_program_status_is_solid_green_where_power_flows_and_dashed_blue_where_n
 
 
 def test_tp_a_rising_edge_in_the_scan_the_pulse_ends_starts_a_new_pulse():
-    """The S7-1200 behaviour (System Manual, timer instructions): a timer update takes the elapsed time
+    """The S7-1200 behaviour (S7-1200 System Manual A5E02486680, "Timers": the table of the effect of
+    changes of PT and IN, and the note on timer updates): a timer update takes the elapsed time
     since START and compares it with PT, and a change of IN has no effect only *while the timer runs*.
     In the update where ET reaches PT the pulse is over, so an edge of IN there starts the next one
     (awlsim's SFB 3 ignores it: docs/runtime.md)."""

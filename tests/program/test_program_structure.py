@@ -72,3 +72,27 @@ def test_bad_program_files_name_file_line_and_field(text, where):
     with pytest.raises(ProgramFileError) as e:
         parse_program(text, "p.yaml")
     assert str(e.value).startswith("p.yaml:") and where in str(e.value)
+
+
+def test_every_network_is_ladder_rungs_drawn_with_its_tags_names_and_addresses(built, tags):
+    """Issue 15: all 29 run from their declaration and draw from it; the SCL-like boxes are calculations with
+    a docstring, and few: the profile's decode and encode of register words and the preset acknowledgement."""
+    from html import escape
+
+    from plc.ladder import Calc, LadderNetwork
+    from plc.ladder.elements import operand_kind, walk
+    from plc.ladder.svg import render_network
+
+    calcs = set()
+    for net in built.networks:
+        assert isinstance(net, LadderNetwork), net.number
+        svg = render_network(net, tags)
+        for rung in net.rungs:
+            for el in walk(rung):
+                if isinstance(el, Calc):
+                    assert el.fn.__doc__, (net.number, el.name)
+                    calcs.add(el.fn.__qualname__.split(".")[0])
+                for op in el.operands():
+                    if operand_kind(op) == "tag":
+                        assert escape(f'"{op}"') in svg and tags[op].address in svg, (net.number, op)
+    assert calcs <= {"decoder", "encoder", "at_resolution"}, calcs
