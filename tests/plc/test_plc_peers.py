@@ -54,3 +54,4 @@ def test_bench_peers_prints_each_runtime_and_the_ratios():
         assert f"{peer}_us_per_scan" in figures
         assert figures[f"{peer}_us_per_scan"] is None or figures[f"{peer}_ratio"] > 0
         assert figures[f"{peer}_us_per_scan"] is not None or figures[f"{peer}_why"]
+        assert (figures[f"{peer}_us_per_scan"] is None) == (peer in figures["peers_not_measured"])

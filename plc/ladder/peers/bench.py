@@ -10,6 +10,7 @@ Target: ours <= 10 us a scan, ahead of every peer.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import os
 import statistics
@@ -52,6 +53,9 @@ def _awlsim_cython(scans: int) -> dict:
     code = ("import json, statistics, sys; from plc.ladder.peers import awlsim_peer as p; "
             "from plc.ladder.peers.program import stimulus; "
             f"_, t = p.run(stimulus({scans}), timed=True); print(json.dumps(statistics.median(t)))")
+    if importlib.util.find_spec("awlsim_cython") is None:
+        return {"available": False, "why": "awlsim's Cython core is not built here (the PyPI wheel has none; "
+                                           "docs/runtime.md says how to build it): not measured"}
     env = {**os.environ, "AWLSIM_CYTHON": "2"}
     r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
     if r.returncode != 0:
@@ -81,9 +85,11 @@ def measure(scans: int = SCANS) -> dict:
             result[f"{name}_us_per_scan"] = None
             result[f"{name}_why"] = p["why"]
     fastest_peer = min((p["us_per_scan"] for p in peers.values() if p.get("available")), default=None)
+    result["peers_not_measured"] = [name for name, p in peers.items() if not p.get("available")]
     result["targets"] = {"ours_us_per_scan": TARGET_US}
+    # Said of the peers measured only: `peers_not_measured` lists the others.
     result["targets_met"] = {"ours_us_per_scan": ours <= TARGET_US,
-                             "ahead_of_every_peer": fastest_peer is None or ours < fastest_peer}
+                             "ahead_of_every_measured_peer": fastest_peer is None or ours < fastest_peer}
     return result
 
 
