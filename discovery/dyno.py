@@ -162,6 +162,11 @@ def hat_basis(v: np.ndarray, knots: np.ndarray) -> np.ndarray:
     return out
 
 
+def n_params(effects: tuple[str, ...], terms: tuple[str, ...]) -> int:
+    """Unknowns of a model: the table, the effects' parameters, one coefficient per additive term."""
+    return N_TABLE + sum(len(PARAMS[e]) for e in effects) + sum(not scales_table(t) for t in terms)
+
+
 @dataclass
 class DamperModel:
     """The table plus a set of effects; `theta` holds the nonlinear parameters (lags, delay, fade)."""
@@ -186,6 +191,9 @@ class DamperModel:
             H = self._hats[id(d)][1]
         if "temperature_fade" in self.effects:
             H = H * (1.0 - self.theta["beta_per_K"] * (d.temp - T_REF_C))[:, None]
+        for t in self.terms:
+            if scales_table(t):
+                H = H * _signal(d, parts(t)[0])[:, None]
         if "damper_compliance" in self.effects:
             # exact discretisation of dF/dt = (T(v) − F)/τ(v) at the sample step
             th = self.theta
@@ -197,11 +205,11 @@ class DamperModel:
             cols += [np.full((d.t.size, 1), d.p_gas), (d.x - 0.5 * (d.x.min() + d.x.max()))[:, None]]
         if "coulomb_friction" in self.effects:
             cols.append(np.tanh(d.v / V_EPS)[:, None])
-        cols += [term_column(d, name)[:, None] for name in self.terms]
+        cols += [term_column(d, name)[:, None] for name in self.terms if not scales_table(name)]
         return np.hstack(cols)
 
     def n_params(self) -> int:
-        return N_TABLE + sum(len(PARAMS[e]) for e in self.effects) + len(self.terms)
+        return n_params(self.effects, self.terms)
 
     def fit_linear(self, data: list[DynoData], with_cov: bool = False, residual: bool = False):
         """Exact linear solve for the table and linear parameters; returns the SSE (or the residual).
@@ -315,18 +323,44 @@ class DamperModel:
                     out[p] = (float(self.coef[i]), float(np.sqrt(max(self.cov[i, i], 0.0))))
                     i += 1
         for t in self.terms:
-            out[_entry(t)] = (float(self.coef[i]), float(np.sqrt(max(self.cov[i, i], 0.0))))
-            i += 1
+            if not scales_table(t):
+                out[_entry(t)] = (float(self.coef[i]), float(np.sqrt(max(self.cov[i, i], 0.0))))
+                i += 1
         return out
 
 
-def folds(data: list[DynoData], block_cycles: int = 2) -> list[tuple[list[DynoData], list[DynoData]]]:
-    """(train, test) splits: leave one whole file out within a valving group; whole-cycle blocks for a lone file."""
-    out = []
+BLOCK_CYCLES = 2
+"""A lone periodic file is held out in alternate blocks of this many whole cycles."""
+
+
+def groups_of(data: list[DynoData]) -> dict[str, list[DynoData]]:
+    """The files of each setting (one table each), in the order given."""
     groups: dict[str, list[DynoData]] = {}
     for d in data:
         groups.setdefault(d.valving, []).append(d)
-    for members in groups.values():
+    return groups
+
+
+def held_out(data: list[DynoData]) -> dict[str, str]:
+    """How each file is held out, in words: the split `folds` actually makes."""
+    out = {}
+    for g, members in groups_of(data).items():
+        for d in members:
+            if len(members) > 1:
+                others = len(members) - 1
+                out[d.name] = (f"file by file: left out whole, predicted from the other {others} "
+                               f"file{'s' if others > 1 else ''} of setting {g}")
+            elif d.periodic:
+                out[d.name] = f"whole cycles: alternate blocks of {BLOCK_CYCLES} cycles fitted and scored"
+            else:
+                out[d.name] = f"blocks of time: {TIME_BLOCKS} blocks, alternate ones fitted and scored (not periodic)"
+    return out
+
+
+def folds(data: list[DynoData], block_cycles: int = BLOCK_CYCLES) -> list[tuple[list[DynoData], list[DynoData]]]:
+    """(train, test) splits: leave one whole file out within a valving group; whole-cycle blocks for a lone file."""
+    out = []
+    for members in groups_of(data).values():
         if len(members) > 1:
             for i, d in enumerate(members):
                 out.append(([m for j, m in enumerate(members) if j != i], [d]))
@@ -365,18 +399,57 @@ class CandidateScore:
 DATA_TERMS = ("x", "x*sign(v)", "x*v", "x^2", "x^3", "|v|*v")
 """The dyno's data-driven term library (x the stroke from its mid-point [m], v [m/s]); sign(v)
 alone is `coulomb_friction`, a named candidate."""
+MULTIPLIERS = ("sign(v)", "v", "table")
+"""What a channel or condition term multiplies: `channel:C*sign(v)` is C·sign(v); `condition:C*table`
+scales the table itself (force proportional to the condition, no coefficient of its own)."""
+
+
+def parts(term: str) -> tuple[str, str]:
+    """(`channel:C` or `condition:C`, multiplier) of a term; the multiplier is '1' for the signal alone."""
+    for m in MULTIPLIERS:
+        if term.endswith("*" + m):
+            return term[: -len(m) - 1], m
+    return term, "1"
+
+
+def _signal(d: DynoData, source: str) -> np.ndarray:
+    """A channel's samples, or a per-file condition as a constant column."""
+    kind, _, name = source.partition(":")
+    return d.extra[name] if kind == "channel" else np.full(d.t.size, float(d.conditions[name]))
 
 
 def term_column(d: DynoData, name: str) -> np.ndarray:
-    """One data-driven term on a file: products of stroke, velocity and sign(v), or a channel (times sign(v) or v)."""
+    """One data-driven term on a file: products of stroke, velocity and sign(v), or a channel or a
+    per-file condition alone, times sign(v) or times v."""
     x = d.x - 0.5 * (d.x.min() + d.x.max())
     sg = np.tanh(d.v / V_EPS)
-    if name.startswith("channel:"):
-        col, _, times = name[len("channel:"):].partition("*")
-        c = d.extra[col]
-        return c * {"": 1.0, "sign(v)": sg, "v": d.v}[times]
+    if name.startswith(("channel:", "condition:")):
+        source, times = parts(name)
+        return _signal(d, source) * {"1": 1.0, "sign(v)": sg, "v": d.v}[times]
     return {"x": x, "sign(v)": sg, "x*sign(v)": x * sg, "x*v": x * d.v, "x^2": x * x, "x^3": x ** 3,
             "|v|*v": np.abs(d.v) * d.v}[name]
+
+
+def scales_table(term: str) -> bool:
+    """A `*table` term multiplies the table's columns instead of adding one (no parameter)."""
+    return term.endswith("*table")
+
+
+def label(names) -> str:
+    """A model's short name: the terms of one channel or condition grouped, `channel:C×(1, sign(v), v)`."""
+    out: list[str] = []
+    grouped: dict[str, list[str]] = {}
+    for n in names:
+        source, times = parts(n) if n.startswith(("channel:", "condition:")) else (n, None)
+        if times is None:
+            out.append(n)
+            continue
+        if source not in grouped:
+            grouped[source] = []
+            out.append(source)
+        grouped[source].append(times)
+    return "+".join(n if n not in grouped or grouped[n] == ["1"] else f"{n}×({', '.join(grouped[n])})"
+                    for n in out)
 
 
 def score(effects: tuple[str, ...], splits, terms: tuple[str, ...] = ()) -> CandidateScore:
@@ -399,7 +472,7 @@ def score(effects: tuple[str, ...], splits, terms: tuple[str, ...] = ()) -> Cand
             per_file.setdefault(d.name, []).append(r)
     per_file = {k: rmse(np.concatenate(v)) for k, v in per_file.items()}
     mse = sq / n
-    k = N_TABLE + sum(len(PARAMS[e]) for e in effects) + len(terms)
+    k = n_params(effects, terms)
     return CandidateScore(effects + terms, float(np.sqrt(mse)), per_file,
                           n_cycles * np.log(mse) + k * np.log(n_cycles), k, theta)
 
@@ -452,8 +525,8 @@ def _verdict(data: list[DynoData], full: dict, findings: list[dict], base: "Cand
 
 
 def _entry(term: str) -> str:
-    """A data-driven term as a finding names it: `data:<term>`, or `channel:<column>[*...]` as it is."""
-    return term if term.startswith("channel:") else f"data:{term}"
+    """A data-driven term as a finding names it: `data:<term>`; a channel or condition term as it is."""
+    return term if term.startswith(("channel:", "condition:")) else f"data:{term}"
 
 
 def _split(key: tuple[str, ...]) -> tuple[tuple[str, ...], tuple[str, ...]]:
@@ -483,12 +556,43 @@ def usable_channels(data: list[DynoData]) -> tuple[list[str], dict[str, str]]:
     return keep, skipped
 
 
-def _extend(data, splits, best: tuple[str, ...], best_score, base, groups, say) -> tuple[dict, list, dict]:
-    """The data-driven step: STLSQ over stroke/velocity products and the channels, kept on held-out gain.
+NOT_CONDITIONS = ("setting", "gas_pressure_Pa", "speed_m_per_s", "cycles", "trial")
+"""Conditions not offered to the residual check: the setting names the table, the gas pressure feeds
+`gas_spring`, the stroke speed is the table's own argument, cycles and trial number are bookkeeping."""
+CAUSE_OR_CONSEQUENCE = 0.5
+"""A channel correlated this strongly with the measured force may be a consequence of it."""
+
+
+def usable_conditions(data: list[DynoData]) -> tuple[list[str], dict[str, str]]:
+    """Numeric per-file conditions every file has that differ between files of one setting.
+
+    A condition that is the same in every file of its setting is already in that setting's table.
+    """
+    common = set.intersection(*(set(d.conditions) for d in data)) if data else set()
+    keep, skipped = [], {}
+    for c in sorted(common - set(NOT_CONDITIONS)):
+        if any(len({d.conditions[c] for d in ms}) > 1 for ms in groups_of(data).values()):
+            keep.append(c)
+        else:
+            skipped[c] = "the same in every file of its setting: that setting's table already carries it"
+    return keep, skipped
+
+
+def _varies_in_training(splits, c: str) -> bool:
+    """An additive condition term needs two values among the files each fold is fitted on."""
+    return all(len({d.conditions[c] for d in train}) > 1 for train, _ in splits)
+
+
+def _extend(data, splits, best: tuple[str, ...], best_score, base, groups, say) -> tuple[dict, list, dict, dict]:
+    """The data-driven step: STLSQ over stroke/velocity products and the channels, kept on held-out gain;
+    then every unused channel and every per-file condition on its own, on top of the best model.
 
     Terms are chosen on the best model's residual (fitted per setting on all files; alternate
     blocks of its cycles fitted and held out), then the kept set is scored exactly like a
-    candidate, on the held-out folds, on top of the best model.
+    candidate, on the held-out folds, on top of the best model. A condition (a band tension, a
+    coil current from the sidecar) is a constant per file: it is tried as the table scaled by it
+    (force proportional to the condition, nothing more to fit) and, where every fold's fitted
+    files hold two values of it, as c, c·sign(v), c·v terms.
     """
     from .sparse import select
 
@@ -509,20 +613,67 @@ def _extend(data, splits, best: tuple[str, ...], best_score, base, groups, say) 
         sc = score(best, splits, chosen)
         report["heldout_gain_over_best"] = 1 - sc.heldout_rmse / best_score.heldout_rmse
         scores.append(sc)
+    force = np.concatenate([d.force for d in data])
     channels = {"checked": {}, "skipped": skipped, "strongest": None, "strongest_gain": 0.0}
     for c in keep:
         terms = (f"channel:{c}", f"channel:{c}*sign(v)", f"channel:{c}*v")
         say(f"dyno: channel {c}")
         sc = score(best, splits, terms)
-        r_corr = float(np.corrcoef(y, np.concatenate([d.extra[c] for d in data]))[0, 1])
-        channels["checked"][c] = {"corr_with_residual": r_corr,
+        col = np.concatenate([d.extra[c] for d in data])
+        channels["checked"][c] = {"corr_with_residual": float(np.corrcoef(y, col)[0, 1]),
+                                  "corr_with_force": float(np.corrcoef(force, col)[0, 1]),
                                   "heldout_gain": 1 - sc.heldout_rmse / best_score.heldout_rmse,
                                   "terms": list(terms)}
         scores.append(sc)
     if channels["checked"]:
         c = max(channels["checked"], key=lambda k: channels["checked"][k]["heldout_gain"])
         channels["strongest"], channels["strongest_gain"] = c, channels["checked"][c]["heldout_gain"]
-    return report, scores, channels
+        r = channels["checked"][c]["corr_with_force"]
+        channels["note"] = (
+            "a channel is checked as a possible input; one that follows the measured force may instead be its "
+            "consequence (a reaction load cell, a pressure behind the piston), and a model using it cannot predict "
+            "the force without that sensor" + (f": {c} correlates with the force itself at r = {r:+.2f}"
+                                               if abs(r) > CAUSE_OR_CONSEQUENCE else ""))
+    cond_keep, cond_skipped = usable_conditions(data)
+    conditions = {"per_file": {d.name: {k: v for k, v in d.conditions.items() if k != "setting"} for d in data},
+                  "checked": {}, "skipped": cond_skipped}
+    for c in cond_keep:
+        say(f"dyno: condition {c}")
+        out = {}
+        sc = score(best, splits, (f"condition:{c}*table",))
+        out["proportional"] = {"terms": [f"condition:{c}*table"],
+                               "heldout_gain": 1 - sc.heldout_rmse / best_score.heldout_rmse}
+        scores.append(sc)
+        if _varies_in_training(splits, c):
+            terms = (f"condition:{c}", f"condition:{c}*sign(v)", f"condition:{c}*v")
+            sc = score(best, splits, terms)
+            out["additive"] = {"terms": list(terms), "heldout_gain": 1 - sc.heldout_rmse / best_score.heldout_rmse}
+            scores.append(sc)
+        else:
+            out["additive"] = ("not tried: some fold is fitted on files with one value of it, so a term in it "
+                               "cannot be told from the table")
+        conditions["checked"][c] = out
+    return report, scores, channels, conditions
+
+
+FINDINGS_ORDER = ("by the information criterion, best first: the held-out error with a charge per parameter, so a "
+                  "model with fewer parameters can come before one with a slightly larger gain")
+PHYSICAL_SIGN = {"k_gas_N_per_m": "a gas spring stiffens as it is compressed (k_gas > 0)",
+                 "F_c_N": "friction opposes the motion (F_c > 0)",
+                 "beta_per_K": "oil thins as it warms, so the force falls (beta > 0)"}
+"""Named parameters whose sign is the physics; with the force oriented to dissipate, each must be > 0."""
+
+
+def stand_ins(params: dict[str, float], unc: dict[str, float]) -> dict[str, str]:
+    """Parameters whose fitted sign no physical cause of that name can have (beyond 2σ): the term
+    then stands in for something else, and its value is no physical one."""
+    out = {}
+    for key, v in params.items():
+        why = PHYSICAL_SIGN.get(key.split("@")[0])
+        u = unc.get(key, 0.0)
+        if why and v < 0 and not (np.isfinite(u) and abs(v) <= 2 * u):
+            out[key] = f"stands in for something else: {v:.3g} has the wrong sign, and {why}"
+    return out
 
 
 MIN_STEP_GAIN = 0.10
@@ -532,7 +683,13 @@ MIN_STEP_GAIN = 0.10
 @one_blas_thread
 def analyse(paths: list[str | Path], progress=None, candidates: tuple[str, ...] = CANDIDATES,
             sidecar=None) -> dict:
-    """Baseline, every candidate and every pair, the data-driven step and the channels; best first."""
+    """Baseline, every candidate and every pair, the data-driven step, the channels and the conditions.
+
+    `sidecar` None: the `conditions.yaml` beside the files, if there is one.
+    """
+    if sidecar is None:
+        from .conditions import find_sidecar
+        sidecar = find_sidecar(paths)[0]
     data = []
     for p in paths:
         rec = read_recording(p, kind="dyno", sidecar=sidecar)
@@ -551,12 +708,10 @@ def analyse(paths: list[str | Path], progress=None, candidates: tuple[str, ...] 
         say(f"dyno: scoring {'+'.join(c) or 'baseline'} ({i + 1}/{len(combos)})")
         scores.append(score(c, splits))
     base = scores[0]
-    groups: dict[str, list[DynoData]] = {}
-    for d in data:
-        groups.setdefault(d.valving, []).append(d)
+    groups = groups_of(data)
     ranked = sorted(scores[1:], key=lambda s: s.ic)
     best = ranked[0] if ranked and ranked[0].ic < base.ic else base
-    extension, more, channels = _extend(data, splits, best.effects, best, base, groups, say)
+    extension, more, channels, conditions = _extend(data, splits, best.effects, best, base, groups, say)
     for sc in more:
         if sc.heldout_rmse < (1 - MIN_STEP_GAIN) * best.heldout_rmse:
             scores.append(sc)
@@ -581,14 +736,15 @@ def analyse(paths: list[str | Path], progress=None, candidates: tuple[str, ...] 
                 params[f"{k}@{g}"], unc[f"{k}@{g}"] = v, u
         names = [e if e in PARAMS else _entry(e) for e in s_.effects]
         findings.append({
-            "effect": "+".join(names),
+            "effect": label(names),
             "effects": names,
             "parameters": params,
             "uncertainty": unc,
+            "stands_in": stand_ins(params, unc),
             "gain": gain,
             "evidence": {"heldout_rmse_N": s_.heldout_rmse, "ic": s_.ic, "delta_ic": s_.ic - base.ic,
                          "n_params": s_.n_params, "heldout_rmse_per_file_N": s_.per_file,
-                         "meaning": " / ".join(_meaning(e) for e in s_.effects)},
+                         "meaning": _meaning(s_.effects)},
             "_key": s_.effects,
         })
     evidence = {d.name: residual_evidence(d, d.force - full[()][d.valving].predict(d)) for d in data}
@@ -596,21 +752,35 @@ def analyse(paths: list[str | Path], progress=None, candidates: tuple[str, ...] 
         "kind": "dyno",
         "files": [d.name for d in data],
         "settings": {d.name: d.valving for d in data},
-        "held_out": {d.name: ("whole cycles" if d.periodic else "blocks of time") for d in data},
+        "held_out": held_out(data),
         "flipped_polarity": [d.name for d in data if d.flipped],
         "baseline": {"model": "force = table(velocity), 36 points", "rmse": base.heldout_rmse,
                      "rmse_per_file": base.per_file, "ic": base.ic, "residual": evidence},
         "candidates": [{"effects": list(s_.effects), "heldout_rmse": s_.heldout_rmse, "ic": s_.ic}
                        for s_ in scores],
         "findings": findings,
+        "findings_order": FINDINGS_ORDER,
         "channels": channels,
+        "conditions": conditions,
         "extension": extension,
         **_verdict(data, full, findings, base),
         "_models": full, "_data": data,
     }
 
 
-def _meaning(e: str) -> str:
+def _meaning(key: tuple[str, ...]) -> str:
+    """Words for a model: each effect's and term's meaning, a channel's or condition's terms said once."""
     from . import terms
     from .effects import LIBRARY
-    return LIBRARY[e].meaning if e in LIBRARY else terms.meaning(e)
+    out, uses = [], {}
+    for e in key:
+        if e.startswith(("channel:", "condition:")):
+            source, times = parts(e)
+            if source not in uses:
+                uses[source] = []
+                out.append(source)
+            uses[source].append("" if times == "1" else times)
+        else:
+            out.append(e)
+    return " / ".join(terms.signal_meaning(e, uses[e]) if e in uses else LIBRARY[e].meaning if e in LIBRARY
+                      else terms.meaning(e) for e in out)

@@ -3,6 +3,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import textwrap
+
+from .dyno import label
 from .report import save_figure, strip_private
 
 
@@ -20,12 +23,13 @@ def plots(result: dict, out_dir: str | Path, prefix: str = "discovery_dyno") -> 
     out_dir.mkdir(parents=True, exist_ok=True)
     models, data = result["_models"], result["_data"]
     best = result["findings"][0]["_key"] if result["findings"] else ()
+    best_label = "\n".join(textwrap.wrap(result["findings"][0]["effect"], 40)) if best else ""
     made = []
 
     # 1. held-out error of every candidate
     cands = sorted(result["candidates"], key=lambda c: c["heldout_rmse"])[:25]
     fig, ax = plt.subplots(figsize=(8, 0.35 * len(cands) + 1.2))
-    names = ["+".join(c["effects"]) or "baseline (table of v)" for c in cands]
+    names = [textwrap.shorten(label(c["effects"]), 60, placeholder="…") or "baseline (table of v)" for c in cands]
     ax.barh(names, [c["heldout_rmse"] for c in cands], color=["C3" if not c["effects"] else "C0" for c in cands])
     ax.invert_yaxis()
     ax.set_xlabel("RMSE on held-out files / cycles [N]")
@@ -51,7 +55,7 @@ def plots(result: dict, out_dir: str | Path, prefix: str = "discovery_dyno") -> 
             ax.plot(xs[sel] * scale, d.force[sel], "k.", ms=2, label="measured")
             ax.plot(xs[sel] * scale, base[sel], "C3-", lw=1, label="baseline: table of v")
             if best:
-                ax.plot(xs[sel] * scale, ext[sel], "C0-", lw=1, label="+".join(best))
+                ax.plot(xs[sel] * scale, ext[sel], "C0-", lw=1, label=best_label)
             ax.set_xlabel("velocity [mm/s]" if i == 0 else "displacement [mm]")
             ax.set_ylabel("force [N]")
             ax.grid(alpha=0.3)
@@ -68,7 +72,7 @@ def plots(result: dict, out_dir: str | Path, prefix: str = "discovery_dyno") -> 
         t = d.t[sel] - d.t[sel][0]
         ax.plot(t, (d.force - models[()][d.valving].predict(d))[sel], "C3", lw=1, label="baseline residual")
         if best:
-            ax.plot(t, (d.force - models[best][d.valving].predict(d))[sel], "C0", lw=1, label="after " + "+".join(best))
+            ax.plot(t, (d.force - models[best][d.valving].predict(d))[sel], "C0", lw=1, label="after " + best_label)
         ax2 = ax.twinx()
         ax2.plot(t, d.v[sel] * 1e3, "k:", lw=0.8)
         ax2.set_ylabel("v [mm/s]", fontsize=7)
@@ -84,15 +88,19 @@ def plots(result: dict, out_dir: str | Path, prefix: str = "discovery_dyno") -> 
 
 def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None = None) -> str:
     base = result["baseline"]
-    lines = ["# Damper dyno: what a velocity-only table misses", ""]
-    lines.append(f"Files: {len(result['files'])}. Baseline (force = 36-point table of velocity, per valving "
-                 f"setting): held-out RMSE **{base['rmse']:.1f} N**.")
+    lines = ["# Damper dyno: what a velocity-only table misses", "", "Files:", ""]
+    for name in result["files"]:
+        conds = ", ".join(f"{k} {v:g}" for k, v in result["conditions"]["per_file"].get(name, {}).items())
+        lines.append(f"- `{name}`: setting `{result['settings'][name]}`" + (f" ({conds})" if conds else "")
+                     + f"; held out {result['held_out'][name]}.")
+    lines += ["", f"Baseline (force = 36-point table of velocity, per setting): held-out RMSE "
+                  f"**{base['rmse']:.1f} N**."]
     if result["flipped_polarity"]:
         lines.append(f"Force polarity was inverted (power generated, not dissipated) in: "
                      f"{', '.join(result['flipped_polarity'])}; those forces were negated.")
     lines += ["", "| model | held-out RMSE [N] | IC |", "|---|---|---|"]
     for c in sorted(result["candidates"], key=lambda c: c["ic"]):
-        lines.append(f"| {'+'.join(c['effects']) or 'baseline'} | {c['heldout_rmse']:.1f} | {c['ic']:.0f} |")
+        lines.append(f"| {label(c['effects']) or 'baseline'} | {c['heldout_rmse']:.1f} | {c['ic']:.0f} |")
     lines.append("")
     if result["findings"]:
         f = result["findings"][0]
@@ -101,10 +109,17 @@ def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None
                      f"{f['evidence']['meaning']}.")
         lines += ["", "| parameter | value | ± 1σ |", "|---|---|---|"]
         for k, v in f["parameters"].items():
-            lines.append(f"| {k} | {v:.4g} | {f['uncertainty'][k]:.2g} |")
+            shown = f"{v:.4g}" if k not in f["stands_in"] else f"{v:.4g}: {f['stands_in'][k]}"
+            lines.append(f"| {k} | {shown} | {f['uncertainty'][k]:.2g} |")
+        lines += ["", f"Findings (every model that cut the held-out error), ordered {result['findings_order']}:", "",
+                  "| finding | held-out gain | ΔIC | parameters |", "|---|---|---|---|"]
+        for x in result["findings"]:
+            flag = " (some stand in for something else)" if x["stands_in"] else ""
+            lines.append(f"| {x['effect']} | {100 * x['gain']:.0f} % | {x['evidence']['delta_ic']:+.0f} | "
+                         f"{x['evidence']['n_params']}{flag} |")
     else:
         lines.append("No candidate improves on the baseline on held-out data.")
-    lines.append("")
+    lines += [""] + _channels(result["channels"]) + _conditions(result["conditions"])
     lines.append(f"Verdict: **{result['verdict']}** (force noise level {result['noise_N']:.1f} N).")
     where = result.get("where")
     if isinstance(where, dict):
@@ -118,3 +133,25 @@ def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None
             lines.append(f"![{Path(p).stem}]({rel.as_posix()})")
     return "\n".join(lines) + "\n"
 
+
+def _channels(ch: dict) -> list[str]:
+    out = []
+    for c, r in ch["checked"].items():
+        out.append(f"- channel `{c}`: r = {r['corr_with_residual']:+.2f} with the residual, "
+                   f"{r['corr_with_force']:+.2f} with the force; as c, c·sign(v), c·v on top of the best model "
+                   f"{100 * r['heldout_gain']:+.0f} % held out.")
+    out += [f"- channel `{c}` not used: {why}." for c, why in ch["skipped"].items()]
+    if ch.get("note"):
+        out.append(f"\nNote: {ch['note']}.")
+    return ["Unused channels:", ""] + out + [""] if out else []
+
+
+def _conditions(cond: dict) -> list[str]:
+    out = []
+    for c, r in cond["checked"].items():
+        add = r["additive"]
+        out.append(f"- condition `{c}`: table proportional to it {100 * r['proportional']['heldout_gain']:+.0f} % "
+                   "held out; as c, c·sign(v), c·v " + (f"{100 * add['heldout_gain']:+.0f} %." if isinstance(add, dict)
+                                                         else f"{add}."))
+    out += [f"- condition `{c}` not tried: {why}." for c, why in cond["skipped"].items()]
+    return ["Per-file test conditions, offered as constants per file:", ""] + out + [""] if out else []

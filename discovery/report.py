@@ -293,7 +293,9 @@ def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None
             lines.append("")
             lines.append(f"Unused channels: the strongest against the held-out residual is `{chs['strongest']}` "
                          f"(r = {c['corr_with_heldout_residual']:+.2f}); used as a force between the masses it "
-                         f"would cut the held-out error by {100 * c['heldout_gain_as_force']:.0f} %.")
+                         f"would cut the held-out error by {100 * c['heldout_gain_as_force']:.0f} %. A channel that "
+                         "responds to the motion (an accelerometer, a load cell in the load path) may be its "
+                         "consequence rather than its cause.")
         for ext in (f.get("extension") or {}).values():
             if ext and ext.get("terms"):
                 lines.append("")

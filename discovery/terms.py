@@ -22,14 +22,26 @@ MEANING = {
     "drum_order:3": "a three-per-revolution road height",
 }
 CHANNEL_USE = {"": "acting as a force", "sign(v)": "setting the level of a force against the motion (a friction)",
-               "v": "setting a damping coefficient"}
+               "v": "setting a damping coefficient", "table": "scaling the whole force table (force proportional to it)"}
 
 
 def meaning(term: str) -> str:
     """Words for a term; a channel term is a measured signal acting as a force."""
     if term in MEANING:
         return MEANING[term]
-    if term.startswith("channel:"):
-        column, _, times = term[len("channel:"):].partition("*")
-        return f"the measured channel {column!r} {CHANNEL_USE.get(times, 'times ' + times)} (a signal the model does not use)"
+    for kind in ("channel:", "condition:"):
+        if term.startswith(kind):
+            name, times = term[len(kind):], ""
+            for m in CHANNEL_USE:
+                if m and name.endswith("*" + m):
+                    name, times = name[: -len(m) - 1], m
+            return signal_meaning(kind + name, [times])
     return "a data-driven term"
+
+
+def signal_meaning(source: str, uses: list[str]) -> str:
+    """Words for one channel or condition (`channel:C`, `condition:C`) in its uses ('' alone, 'sign(v)', 'v', 'table')."""
+    kind, _, name = source.partition(":")
+    what = "measured channel" if kind == "channel" else "test condition"
+    why = "a signal the model does not use" if kind == "channel" else "a constant per file, from the sidecar"
+    return f"the {what} {name!r} " + ", ".join(CHANNEL_USE[u] for u in uses) + f" ({why})"

@@ -105,10 +105,10 @@ def test_white_noise_dyno_is_held_out_in_blocks_of_time_and_the_voltage_is_named
     d = dyno.prepare(read_recording(p))
     assert not d.periodic and np.unique(d.cycle).size == dyno.TIME_BLOCKS
     res = dyno.analyse([p], candidates=("coulomb_friction", "damper_compliance"))
-    assert res["held_out"]["mr.csv"] == "blocks of time"
+    assert res["held_out"]["mr.csv"].startswith("blocks of time")
     assert res["channels"]["strongest"] == "coil_V"
     assert res["channels"]["strongest_gain"] > 0.5
-    assert any("channel:coil_V" in f["effect"] for f in res["findings"])
+    assert any(f["effect"].count("channel:coil_V") == 1 for f in res["findings"])
 
 
 def test_sidecar_conditions_set_the_setting_and_gas_pressure(tmp_path):
