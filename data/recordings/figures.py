@@ -1,4 +1,5 @@
-"""The figures of docs/discovery_real.md, from the recordings here and two `camdrum validate --json` reports.
+"""The figures of docs/discovery.md's real-recordings section, from the recordings here and two
+`camdrum validate --json` reports.
 
     B=data/recordings/brfd_friction_damper
     camdrum validate $B/2Hz36lbtension0.5amplitude.csv --json b36.json
