@@ -524,8 +524,10 @@ def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30
                 ts = pb.lead_s + offset + pb.t
                 st = np.asarray(res.t)
                 chans = _sim_channels(res)
-                J[:, -1] = np.concatenate([-np.interp(ts, st, np.gradient(chans[k], st))[train] / pb.scale[k]
-                                           for k in keys]) * (off_hi - off_lo)
+                with np.errstate(invalid="ignore", over="ignore"):  # a simulation diverging after the window
+                    col = np.concatenate([-np.interp(ts, st, np.gradient(chans[k], st))[train] / pb.scale[k]
+                                          for k in keys]) * (off_hi - off_lo)
+                J[:, -1] = np.where(np.isfinite(col), col, 0.0)
         return J
 
     u0 = [_to_u(p, init_vals[p.path]) for p in params] + ([(off - off_lo) / (off_hi - off_lo)] if use_offset else [])

@@ -103,11 +103,12 @@ def _per_class(out: Path, cases_json: Path) -> Path:
     from .report import save_figure
 
     rows = json.loads(cases_json.read_text())["independent"]
-    fig, ax = plt.subplots(figsize=(8, 0.32 * len(rows) + 1.0))
+    fig, ax = plt.subplots(figsize=(10, 0.32 * len(rows) + 1.0))
     names = [f"{r['case']} ({r['rate_hz']:.0f} Hz)" for r in rows]
     ax.barh(names, [r["cpu_seconds"] for r in rows], color=["C0" if r["correct"] else "C3" for r in rows])
     for i, r in enumerate(rows):
         ax.text(r["cpu_seconds"], i, f"  {r['found'] or r['verdict']}", va="center", fontsize=7)
+    ax.set_xlim(0, 2.2 * max(r["cpu_seconds"] for r in rows))  # room for the labels
     ax.invert_yaxis()
     ax.set_xlabel("CPU seconds (blue: named right, red: wrong); the label is the top finding")
     ax.set_title("Independent suite: hidden effects in other forms than the candidates'", fontsize=9)
