@@ -111,6 +111,8 @@ def assemble(reports: list[tuple[Problem, dict]], run_path: str) -> dict:
                       key=lambda x: -x["gain"])
     base_rmse = float(np.sqrt(np.mean([f["baseline"]["rmse"] ** 2 for f in files])))
     return {"kind": "run", "run": str(run_path), "verdict": verdict, "findings": findings,
+            "findings_order": "held-out gain, largest first, over all files; each file's own findings are ranked "
+                              "by the information criterion (the held-out error with a charge per parameter)",
             "baseline": {"rmse": base_rmse, "per_file": {f["path"]: f["baseline"] for f in files}},
             "files": files}
 
@@ -281,7 +283,8 @@ def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None
                          + f"; RMS trend over time {100 * w['time_trend']:+.0f} %.")
             if f["findings"]:
                 lines.append("")
-                lines.append("Findings that account for part of it (held-out gain, best first):")
+                lines.append("Findings that account for part of it (held-out gain each; ranked by the information "
+                             "criterion, which charges for parameters, best first):")
                 lines.append("")
                 for fd in f["findings"]:
                     params = ", ".join(f"{k} = {v:.4g}" for k, v in fd["parameters"].items())

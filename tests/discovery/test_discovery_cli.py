@@ -29,6 +29,8 @@ def test_validate_writes_the_spec_contract(friction_case, capsys):
     assert top["parameters"]["F_c_N"] == pytest.approx(case.truth["effects.coulomb_friction.F_c_N"], rel=0.2)
     assert 0 < top["gain"] < 1
     assert rep["baseline"]["rmse"] > 0
+    gains = [f["gain"] for f in rep["findings"]]
+    assert gains == sorted(gains, reverse=True) and rep["findings_order"].startswith("held-out gain")
     text = md.read_text()
     assert "coulomb_friction" in text and "held-out" in text
     assert len(list(plots.glob("*.png"))) == 2
