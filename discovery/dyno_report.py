@@ -33,7 +33,7 @@ def plots(result: dict, out_dir: str | Path, prefix: str = "discovery_dyno") -> 
     ax.barh(names, [c["heldout_rmse"] for c in cands], color=["C3" if not c["effects"] else "C0" for c in cands])
     ax.invert_yaxis()
     ax.set_xlabel("RMSE on held-out files / cycles [N]")
-    ax.set_title("Damper dyno: candidate models scored on data not used for fitting")
+    ax.set_title("Damper dyno: candidate models scored on data not used for fitting", fontsize=9)
     fig.tight_layout()
     made.append(save_figure(fig, out_dir / f"{prefix}_candidates.png"))
 
