@@ -21,7 +21,12 @@ nonlinear ones around an exact linear solve (variable projection).
 
 Scoring is on data not used for fitting: where several files share a valving
 setting, leave one whole file out; a file alone in its setting is split into
-blocks of whole cycles, alternately fitted and scored.
+blocks of whole cycles (blocks of time when the stroke is not periodic), alternately
+fitted and scored; `held_out` says which, per file.
+
+On top of the best of these, the data-driven step (STLSQ over stroke/velocity products),
+every unused channel and every per-file test condition of the sidecar are tried, and kept
+only on held-out gain.
 """
 from __future__ import annotations
 
@@ -435,21 +440,26 @@ def scales_table(term: str) -> bool:
     return term.endswith("*table")
 
 
-def label(names) -> str:
-    """A model's short name: the terms of one channel or condition grouped, `channel:C×(1, sign(v), v)`."""
-    out: list[str] = []
-    grouped: dict[str, list[str]] = {}
+def grouped(names) -> list[tuple[str, list[str] | None]]:
+    """A model's parts in order: (effect or term, None), or (`channel:C`/`condition:C`, its multipliers)
+    once per channel or condition."""
+    out: list[tuple[str, list[str] | None]] = []
+    uses: dict[str, list[str]] = {}
     for n in names:
-        source, times = parts(n) if n.startswith(("channel:", "condition:")) else (n, None)
-        if times is None:
-            out.append(n)
+        if not n.startswith(("channel:", "condition:")):
+            out.append((n, None))
             continue
-        if source not in grouped:
-            grouped[source] = []
-            out.append(source)
-        grouped[source].append(times)
-    return "+".join(n if n not in grouped or grouped[n] == ["1"] else f"{n}×({', '.join(grouped[n])})"
-                    for n in out)
+        source, times = parts(n)
+        if source not in uses:
+            uses[source] = []
+            out.append((source, uses[source]))
+        uses[source].append(times)
+    return out
+
+
+def label(names) -> str:
+    """A model's short name: the terms of one channel or condition said once, `channel:C×(1, sign(v), v)`."""
+    return "+".join(n if uses is None or uses == ["1"] else f"{n}×({', '.join(uses)})" for n, uses in grouped(names))
 
 
 def score(effects: tuple[str, ...], splits, terms: tuple[str, ...] = ()) -> CandidateScore:
@@ -772,15 +782,5 @@ def _meaning(key: tuple[str, ...]) -> str:
     """Words for a model: each effect's and term's meaning, a channel's or condition's terms said once."""
     from . import terms
     from .effects import LIBRARY
-    out, uses = [], {}
-    for e in key:
-        if e.startswith(("channel:", "condition:")):
-            source, times = parts(e)
-            if source not in uses:
-                uses[source] = []
-                out.append(source)
-            uses[source].append("" if times == "1" else times)
-        else:
-            out.append(e)
-    return " / ".join(terms.signal_meaning(e, uses[e]) if e in uses else LIBRARY[e].meaning if e in LIBRARY
-                      else terms.meaning(e) for e in out)
+    return " / ".join(terms.signal_meaning(e, ["" if u == "1" else u for u in uses]) if uses is not None
+                      else LIBRARY[e].meaning if e in LIBRARY else terms.meaning(e) for e, uses in grouped(key))

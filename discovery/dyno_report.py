@@ -150,8 +150,8 @@ def _conditions(cond: dict) -> list[str]:
     out = []
     for c, r in cond["checked"].items():
         add = r["additive"]
+        additive = f"{100 * add['heldout_gain']:+.0f} %." if isinstance(add, dict) else f"{add}."
         out.append(f"- condition `{c}`: table proportional to it {100 * r['proportional']['heldout_gain']:+.0f} % "
-                   "held out; as c, c·sign(v), c·v " + (f"{100 * add['heldout_gain']:+.0f} %." if isinstance(add, dict)
-                                                         else f"{add}."))
+                   f"held out; as c, c·sign(v), c·v {additive}")
     out += [f"- condition `{c}` not tried: {why}." for c, why in cond["skipped"].items()]
     return ["Per-file test conditions, offered as constants per file:", ""] + out + [""] if out else []

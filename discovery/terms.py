@@ -40,7 +40,8 @@ def meaning(term: str) -> str:
 
 
 def signal_meaning(source: str, uses: list[str]) -> str:
-    """Words for one channel or condition (`channel:C`, `condition:C`) in its uses ('' alone, 'sign(v)', 'v', 'table')."""
+    """Words for one channel or condition (`channel:C`, `condition:C`) in its uses: '' (alone),
+    'sign(v)', 'v', 'table'."""
     kind, _, name = source.partition(":")
     what = "measured channel" if kind == "channel" else "test condition"
     why = "a signal the model does not use" if kind == "channel" else "a constant per file, from the sidecar"
