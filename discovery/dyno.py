@@ -579,7 +579,8 @@ def usable_conditions(data: list[DynoData]) -> tuple[list[str], dict[str, str]]:
     A condition that is the same in every file of its setting is already in that setting's table.
     """
     common = set.intersection(*(set(d.conditions) for d in data)) if data else set()
-    keep, skipped = [], {}
+    given = set().union(*(set(d.conditions) for d in data)) - set(NOT_CONDITIONS)
+    keep, skipped = [], {c: "not given for every file" for c in sorted(given - common)}
     for c in sorted(common - set(NOT_CONDITIONS)):
         if any(len({d.conditions[c] for d in ms}) > 1 for ms in groups_of(data).values()):
             keep.append(c)

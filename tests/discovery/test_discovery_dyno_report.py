@@ -76,8 +76,10 @@ def test_a_sidecar_condition_is_tried_as_a_per_file_constant_and_listed(tmp_path
 def test_two_files_cannot_fit_an_additive_condition_term_and_say_so(tmp_path):
     paths = [_sine_dyno(tmp_path / f"f{T}.csv", scale=T / 30.0, seed=T) for T in (20, 40)]
     (tmp_path / "conditions.yaml").write_text(
-        "files:\n  f20.csv: {setting: band, band_tension_lbf: 20}\n  f40.csv: {setting: band, band_tension_lbf: 40}\n")
+        "files:\n  f20.csv: {setting: band, band_tension_lbf: 20, oil_C: 40}\n"
+        "  f40.csv: {setting: band, band_tension_lbf: 40}\n")
     res = dyno.analyse(paths, candidates=("coulomb_friction",))
+    assert res["conditions"]["skipped"] == {"oil_C": "not given for every file"}
     checked = res["conditions"]["checked"]["band_tension_lbf"]
     assert checked["additive"].startswith("not tried")
     assert checked["proportional"]["heldout_gain"] > 0.8
