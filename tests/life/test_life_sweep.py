@@ -167,20 +167,18 @@ def test_spec_errors_name_the_line(tmp_path):
 
 def test_sweep_on_a_cluster_started_as_the_docs_say(tmp_path):
     """`dask scheduler` and `dask worker tcp://…` in their own processes; `camdrum sweep --scheduler` uses them."""
-    import shutil
     import socket
 
-    dask_cli = shutil.which("dask", path=os.path.dirname(sys.executable)) or shutil.which("dask")
-    if dask_cli is None:
-        pytest.skip("the dask command is not installed (dask[distributed] brings it)")
+    # `dask …` through this interpreter: a `dask` script found on PATH may belong to another Python
+    dask_cli = [sys.executable, "-m", "dask"]
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     address = f"tcp://127.0.0.1:{port}"
-    procs = [subprocess.Popen([dask_cli, "scheduler", "--host", "127.0.0.1", "--port", str(port),
+    procs = [subprocess.Popen([*dask_cli, "scheduler", "--host", "127.0.0.1", "--port", str(port),
                                "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     try:
-        procs.append(subprocess.Popen([dask_cli, "worker", address, "--nthreads", "1", "--no-dashboard"],
+        procs.append(subprocess.Popen([*dask_cli, "worker", address, "--nthreads", "1", "--no-dashboard"],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         f = _sweep(tmp_path, values=(800,))
         p = subprocess.run([sys.executable, "-m", "networks.cli", "sweep", str(f), "--scheduler", address, "-q"],
