@@ -1,0 +1,74 @@
+"""Oracles written for the mutation run (docs/program.md, "Mutation testing").
+
+Each test pins behaviour that a surviving mutant of the ladder code (the
+compiler, the elements, the network declarations) showed unpinned. The expected
+values come from the instructions' definitions (IEC 61131-3 / the S7-1200
+system manual) and the thesis, written out here by hand, never from the code's
+own constants or from the interpreter the compiler is otherwise checked against.
+"""
+from __future__ import annotations
+
+import pytest
+
+from plc.clock import VirtualClock
+from plc.cpu import CPU
+from plc.io import MemoryIO
+from plc.ladder import N, NC, NCoil, NO, NOT, P, PCoil, Coil, LadderNetwork, Parallel, R, Rung, S
+from plc.program import Program
+from plc.tags import Tag, TagTable
+
+
+def table() -> TagTable:
+    t = [Tag(name=f"X{i}", address=f"%I0.{i}", type="Bool") for i in range(4)]
+    t += [Tag(name=f"Y{i}", address=f"%Q0.{i}", type="Bool") for i in range(8)]
+    t += [Tag(name=f"M{i}", address=f"%M10.{i}", type="Bool") for i in range(4)]   # %MB0, %MB1: clock and system memory
+    return TagTable(t, file="<mutant oracles>")
+
+
+def scans(rungs, inputs):
+    """Run `rungs` as network 1, one scan per input byte; the Q byte after each scan."""
+    io = MemoryIO()
+    cpu = CPU(Program([LadderNetwork(1, "oracle", rungs)]), table(), io, VirtualClock(10_000_000))
+    cpu.startup()
+    out = []
+    for bits in inputs:
+        io.inputs[0] = bits
+        cpu.scan()
+        out.append(cpu.memory.areas["Q"][0])
+    return out
+
+
+def bit(x: int, i: int) -> bool:
+    return bool(x >> i & 1)
+
+
+SEQ = [0b00, 0b01, 0b11, 0b10, 0b00, 0b11, 0b01, 0b00, 0b10, 0b11]
+
+
+def test_contacts_coils_and_parallel_branches_follow_their_truth_tables():
+    q = scans([
+        Rung(NO("X0"), NC("X1"), Coil("Y0")),                      # X0 AND NOT X1
+        Rung(Parallel(NO("X0"), NO("X1")), Coil("Y1")),            # X0 OR X1
+        Rung(NO("X0"), NOT(), Coil("Y2")),                         # NOT X0
+        Rung(Parallel((NO("X0"), NOT()), NO("X1")), Coil("Y3")),   # (NOT X0) OR X1
+        Rung(NO("X1"), S("Y4")), Rung(NO("X0"), NC("X1"), R("Y4")),  # set on X1, reset on X0 alone
+    ], SEQ)
+    y4 = False
+    for x, out in zip(SEQ, q):
+        x0, x1 = bit(x, 0), bit(x, 1)
+        y4 = True if x1 else False if x0 else y4
+        assert [bit(out, i) for i in range(5)] == [x0 and not x1, x0 or x1, not x0, (not x0) or x1, y4], bin(x)
+
+
+def test_edge_contacts_and_edge_coils_are_true_for_one_scan_per_edge():
+    q = scans([
+        Rung(P("X0", "M0"), Coil("Y0")),
+        Rung(N("X0", "M1"), Coil("Y1")),
+        Rung(NO("X1"), PCoil("Y2", "M2")),
+        Rung(NO("X1"), NCoil("Y3", "M3")),
+    ], SEQ)
+    prev = 0
+    for x, out in zip(SEQ, q):
+        rise, fall = x & ~prev, ~x & prev
+        assert [bit(out, i) for i in range(4)] == [bit(rise, 0), bit(fall, 0), bit(rise, 1), bit(fall, 1)], bin(x)
+        prev = x
