@@ -72,3 +72,18 @@ def test_edge_contacts_and_edge_coils_are_true_for_one_scan_per_edge():
         rise, fall = x & ~prev, ~x & prev
         assert [bit(out, i) for i in range(4)] == [bit(rise, 0), bit(fall, 0), bit(rise, 1), bit(fall, 1)], bin(x)
         prev = x
+
+
+@pytest.mark.parametrize("profile", ["nfo-sinus", "abb-style"])
+def test_every_constant_on_a_rung_says_what_it_means(tags, profile):
+    """A constant on a rung carries a label (a register, a kind of write, a unit): the drawing puts it
+    where a tag's address would be, and without it the technician reads a bare number."""
+    from networks.main_job import build_session
+    from plc.ladder import Const
+    from plc.ladder.elements import walk
+
+    sess = build_session("demo", profile=profile, actions=[], tags=tags)
+    consts = [(net.number, op) for net in sess.cpu.program.networks for r in getattr(net, "rungs", [])
+              for el in walk(r) for op in el.operands() if isinstance(op, Const)]
+    assert len(consts) > 100          # the networks' constants were all looked at, not none
+    assert [(n, c) for n, c in consts if not (isinstance(c.label, str) and c.label)] == []
