@@ -12,7 +12,7 @@ import pytest
 
 from plc.clock import VirtualClock
 from plc.cpu import CPU
-from plc.io import MemoryIO
+from plc.io import MemoryIO, NullIO
 from plc.ladder import N, NC, NCoil, NO, NOT, P, PCoil, Coil, LadderNetwork, Parallel, R, Rung, S
 from plc.program import Program
 from plc.tags import Tag, TagTable
@@ -36,6 +36,29 @@ def scans(rungs, inputs):
         cpu.scan()
         out.append(cpu.memory.areas["Q"][0])
     return out
+
+
+class Bench:
+    """Networks alone on a CPU with the program's tags: `scan(**tags)` sets the tags, then scans."""
+
+    def __init__(self, tags, *networks) -> None:
+        self.cpu = CPU(Program(networks), tags, NullIO(), VirtualClock(10_000_000))
+        self.cpu.startup()
+
+    def scan(self, **inputs) -> "Bench":
+        for tag, value in inputs.items():
+            self.cpu.modify(tag, value)
+        self.cpu.scan()
+        return self
+
+    def __getitem__(self, tag: str):
+        return self.cpu.read(tag)
+
+
+# Typed from the tag table's descriptions and the Modbus_Master manual, not imported.
+INIT, MANUAL, SPEED, RUN, STOP, FAULT_RESET, PRESET1 = 1, 2, 3, 4, 5, 6, 11
+WRITING = 2
+NO_RESPONSE, DRIVE_FAULTED, ILLEGAL_ADDRESS = 0x80C8, 0x8384, 0x8382
 
 
 def bit(x: int, i: int) -> bool:
@@ -87,3 +110,30 @@ def test_every_constant_on_a_rung_says_what_it_means(tags, profile):
               for el in walk(r) for op in el.operands() if isinstance(op, Const)]
     assert len(consts) > 100          # the networks' constants were all looked at, not none
     assert [(n, c) for n, c in consts if not (isinstance(c.label, str) and c.label)] == []
+
+
+@pytest.mark.parametrize("kind", [INIT, MANUAL, FAULT_RESET, PRESET1])
+def test_n05_only_a_refused_start_or_speed_drops_the_running_program(tags, kind):
+    """A write that fails is only a refused start when it was the start's speed or run command; a failed
+    initialisation or preset write leaves a running program (and its motor fan) alone."""
+    from networks.n03_05_send_logic import WriteFailed
+
+    b = Bench(tags, WriteFailed())
+    b.scan(Bus_Owner=WRITING, MB_ERROR=True, MB_STATUS=ILLEGAL_ADDRESS, Write_Kind=kind, Write_Request=True,
+           Program_Active=True, Motor_Fan=True, Req_Run=True)
+    assert not b["Write_Request"] and b["Bus_Owner"] == 0            # the write is over either way
+    assert b["Program_Active"] and b["Motor_Fan"] and b["Req_Run"] and not b["Start_Refused"]
+
+
+def test_n15_a_comm_loss_is_raised_once_not_again_on_each_further_error(tags):
+    """The alarm, the port's re-initialisation and the loss of bus standby happen when the link is lost;
+    the errors that follow while the alarm stands ask for no second re-initialisation."""
+    from networks.n15_comm_supervision import CommSupervision
+
+    b = Bench(tags, CommSupervision())
+    b.scan(MB_ERROR=True, MB_STATUS=NO_RESPONSE, Drive_Bus_Standby=True)
+    assert b["Comm_Fault"] and b["Comm_Reinit"] and not b["Drive_Bus_Standby"]
+    b.scan(MB_ERROR=False, Comm_Reinit=False, Drive_Bus_Standby=True)   # network 1 has re-initialised
+    for _ in range(3):
+        b.scan(MB_ERROR=True, MB_STATUS=NO_RESPONSE)
+        assert b["Comm_Fault"] and not b["Comm_Reinit"] and b["Drive_Bus_Standby"]
