@@ -137,3 +137,22 @@ def test_n15_a_comm_loss_is_raised_once_not_again_on_each_further_error(tags):
     for _ in range(3):
         b.scan(MB_ERROR=True, MB_STATUS=NO_RESPONSE)
         assert b["Comm_Fault"] and not b["Comm_Reinit"] and b["Drive_Bus_Standby"]
+
+
+def test_every_box_of_the_program_gets_a_fresh_instance_of_its_own_kind_for_a_replay(tags):
+    """The replay's program status re-runs a network's boxes on fresh instances (plc.ladder.status):
+    each must be the same instruction as the live one, and not the live one itself."""
+    from networks.main_job import build_session
+    from plc.ladder.status import fresh_instances
+
+    sess = build_session("demo", actions=[], tags=tags)
+    kinds = set()
+    for net in sess.cpu.program.networks:
+        if not hasattr(net, "boxes"):
+            continue
+        fresh = fresh_instances(net)
+        assert fresh.keys() == net.instances.keys()
+        for name, inst in fresh.items():
+            assert type(inst) is type(net.instances[name]) and inst is not net.instances[name], (net.number, name)
+            kinds.add(type(inst).__name__)
+    assert {"Modbus_Comm_Load", "Modbus_Master", "TP", "R_TRIG"} <= kinds
