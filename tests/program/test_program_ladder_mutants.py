@@ -156,3 +156,16 @@ def test_every_box_of_the_program_gets_a_fresh_instance_of_its_own_kind_for_a_re
             assert type(inst) is type(net.instances[name]) and inst is not net.instances[name], (net.number, name)
             kinds.add(type(inst).__name__)
     assert {"Modbus_Comm_Load", "Modbus_Master", "TP", "R_TRIG"} <= kinds
+
+
+def test_operands_are_written_as_tia_writes_them():
+    """TIA's notation in a LAD drawing: tags in quotes, locals with #, absolute addresses bare, Bool
+    constants TRUE and FALSE, an indexed tag with its index in brackets."""
+    from plc.ladder import Const, Indexed
+    from plc.ladder.elements import operand_text
+
+    assert [operand_text(x) for x in ("Start_Button", "#began", "%I0.1", True, False, 5, 2.5)] == \
+        ['"Start_Button"', "#began", "%I0.1", "TRUE", "FALSE", "5", "2.5"]
+    assert [str(Const(v, "x")) for v in (True, False, 16.1)] == ["TRUE", "FALSE", "16.1"]
+    assert str(Indexed("Step{}_Preset", "#step")) == "Step[#step]_Preset"
+    assert str(Indexed("Preset{}_Hz", "Step_Number")) == 'Preset["Step_Number"]_Hz'
