@@ -169,3 +169,32 @@ def test_operands_are_written_as_tia_writes_them():
     assert [str(Const(v, "x")) for v in (True, False, 16.1)] == ["TRUE", "FALSE", "16.1"]
     assert str(Indexed("Step{}_Preset", "#step")) == "Step[#step]_Preset"
     assert str(Indexed("Preset{}_Hz", "Step_Number")) == 'Preset["Step_Number"]_Hz'
+
+
+def test_n18_n19_counts_wrap_as_dint_across_the_hsc_overflow(tags):
+    """The HSC's DInt total wraps from 2**31 - 1 to -2**31; a count since a stored total is a DInt
+    difference, so 5 rotations across the wrap are 5, for the program's count and the step's."""
+    from networks.n18_rotation_count import RotationCount
+    from networks.n19_cyclic_step_count import CyclicStepCount
+
+    b = Bench(tags, RotationCount(), CyclicStepCount())
+    b.scan(HSC1_Count=2**31 - 2, Reset_Button=True, Step_Trigger=True)
+    b.scan(HSC1_Count=-2**31 + 3, Reset_Button=False)
+    assert b["Rotations_Since_Reset"] == 5 and b["Step_Rotations"] == 5
+
+
+@pytest.mark.parametrize("kind,req", [(INIT, "Req_Init"), (MANUAL, "Req_Manual"), (SPEED, "Req_Speed"),
+                                          (RUN, "Req_Run"), (FAULT_RESET, "Req_Fault_Reset"),
+                                          *((PRESET1 + k, f"Req_Preset{k + 1}") for k in range(7))])
+def test_n16_a_write_displaced_by_a_stop_gets_its_own_request_back(tags, kind, req):
+    """Kinds as the tag table's Write_Kind describes them: 1 init, 2 manual, 3 speed, 4 run, 5 stop,
+    6 fault reset, 11-17 presets 1-7. A stop displaces a loaded write that is not on the wire yet;
+    the displaced write is asked for again, as itself."""
+    from drive_sim.profile import load_profile
+    from networks.drive_map import DriveMap
+    from networks.n16_write_commands import PRIORITY, WriteCommands
+
+    b = Bench(tags, WriteCommands(DriveMap.from_profile(load_profile("nfo-sinus"))))
+    b.scan(Write_Request=True, Write_Kind=kind, Req_Stop=True, Bus_Owner=0)
+    assert b["Write_Kind"] == STOP and b["Write_Request"]
+    assert [r for r in PRIORITY if b[r]] == [req]
