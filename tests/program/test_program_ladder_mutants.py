@@ -198,3 +198,15 @@ def test_n16_a_write_displaced_by_a_stop_gets_its_own_request_back(tags, kind, r
     b.scan(Write_Request=True, Write_Kind=kind, Req_Stop=True, Bus_Owner=0)
     assert b["Write_Kind"] == STOP and b["Write_Request"]
     assert [r for r in PRIORITY if b[r]] == [req]
+
+
+def test_n23_a_step_without_a_preset_wants_no_speed_even_after_one_with(tags):
+    """Eqs. 1.26 and 1.27 with the thesis's constants: 32.2 Hz of drive frequency is 2 drum Hz, 24 km/h.
+    When the active step's preset goes to none, the wanted speed is 0, not the last one kept."""
+    from networks.n23_speed_calc import SpeedCalc
+
+    b = Bench(tags, SpeedCalc())
+    b.scan(Step_Number=1, Step1_Preset=2, Preset2_Hz=32.2)
+    assert b["Drum_Hz_Wanted"] == pytest.approx(32.2 / 16.1) and b["Speed_Wanted_kmh"] == pytest.approx(24.0)
+    b.scan(Step1_Preset=0)
+    assert b["Drum_Hz_Wanted"] == 0.0 and b["Speed_Wanted_kmh"] == 0.0
