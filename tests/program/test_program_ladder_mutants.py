@@ -210,3 +210,13 @@ def test_n23_a_step_without_a_preset_wants_no_speed_even_after_one_with(tags):
     assert b["Drum_Hz_Wanted"] == pytest.approx(32.2 / 16.1) and b["Speed_Wanted_kmh"] == pytest.approx(24.0)
     b.scan(Step1_Preset=0)
     assert b["Drum_Hz_Wanted"] == 0.0 and b["Speed_Wanted_kmh"] == 0.0
+
+
+def test_an_unknown_maths_type_is_refused_naming_the_types_there_are():
+    from plc.ladder import ADD, LadderError
+
+    net = LadderNetwork(1, "n", [Rung(ADD(type_name="Long", IN1=1, IN2=2, OUT="#x"))])
+    cpu = CPU(Program([net]), table(), MemoryIO(), VirtualClock(10_000_000))
+    cpu.startup()
+    with pytest.raises(LadderError, match=r"maths type 'Long'; expected one of .*\bInt\b.*\bUDInt\b"):
+        net.run(cpu.ctx)
