@@ -220,3 +220,18 @@ def test_an_unknown_maths_type_is_refused_naming_the_types_there_are():
     cpu.startup()
     with pytest.raises(LadderError, match=r"maths type 'Long'; expected one of .*\bInt\b.*\bUDInt\b"):
         net.run(cpu.ctx)
+
+
+@pytest.mark.parametrize("raw", [-2701, 13721, 32767])
+def test_n26_a_reading_outside_type_k_is_no_temperature_stop(tags, raw):
+    """Type K spans -270.0 to 1372.0 °C (raw 0.1 °C); a reading beyond it, or the SM 1231's wire break
+    (32767), is not a temperature: network 27's thermocouple fault, never network 26's temperature stop."""
+    from networks.n25_read_thermocouples import ReadThermocouples
+    from networks.n26_temperature_interlock import TemperatureInterlock
+
+    b = Bench(tags, ReadThermocouples(), TemperatureInterlock())
+    b.scan(TC1_Active=True, TC1_Lower=10.0, TC1_Upper=80.0, TC1_Raw=200)
+    assert b["TC1_Interval"] and not b["Stop_Temperature"]
+    assert not b.scan(TC1_Raw=raw)["Stop_Temperature"]
+    assert b.scan(TC1_Raw=13720)["Stop_Temperature"]         # 1372.0 °C is a temperature, above 80
+    assert b.scan(TC1_Raw=-2700)["Stop_Temperature"]         # and so is -270.0 °C, below 10
