@@ -235,3 +235,35 @@ def test_n26_a_reading_outside_type_k_is_no_temperature_stop(tags, raw):
     assert not b.scan(TC1_Raw=raw)["Stop_Temperature"]
     assert b.scan(TC1_Raw=13720)["Stop_Temperature"]         # 1372.0 °C is a temperature, above 80
     assert b.scan(TC1_Raw=-2700)["Stop_Temperature"]         # and so is -270.0 °C, below 10
+
+
+def _nfo():
+    from drive_sim.profile import load_profile
+    from networks.drive_map import DriveMap
+
+    return DriveMap.from_profile(load_profile("nfo-sinus"))
+
+
+def test_n16_a_speed_or_preset_the_drive_has_no_register_for_is_skipped(tags):
+    """A profile without a speed register (neither a preset select nor a setpoint) or without preset 3's
+    register still builds; the request is dropped and the next one goes out in the same scan."""
+    from dataclasses import replace
+
+    from networks.n16_write_commands import WriteCommands
+
+    nfo = _nfo()
+    presets = tuple(None if k == 2 else p for k, p in enumerate(nfo.presets))
+    b = Bench(tags, WriteCommands(replace(nfo, preset_select=None, setpoint_hz=None, presets=presets)))
+    b.scan(Req_Speed=True, Req_Run=True)
+    assert b["Write_Request"] and b["Write_Kind"] == RUN and not b["Req_Speed"]
+    b.scan(Write_Request=False, Req_Preset3=True, Req_Preset4=True)
+    assert b["Write_Request"] and b["Write_Kind"] == PRESET1 + 3 and not b["Req_Preset3"]
+
+
+def test_n16_an_active_program_with_no_step_does_not_advance(tags):
+    """Step 0 is no step: the cyclic program looks at a step's rotations only once a step is active."""
+    from networks.n16_write_commands import WriteCommands
+
+    b = Bench(tags, WriteCommands(_nfo()))
+    b.scan(Program_Active=True, Step_Number=0, Steps_In_Program=2, Cycles_In_Program=1, Step_Rotations=5)
+    assert b["Step_Number"] == 0 and not b["Step_Trigger"] and not b["Req_Speed"]
