@@ -267,3 +267,16 @@ def test_n16_an_active_program_with_no_step_does_not_advance(tags):
     b = Bench(tags, WriteCommands(_nfo()))
     b.scan(Program_Active=True, Step_Number=0, Steps_In_Program=2, Cycles_In_Program=1, Step_Rotations=5)
     assert b["Step_Number"] == 0 and not b["Step_Trigger"] and not b["Req_Speed"]
+
+
+@pytest.mark.parametrize("raw", [13721, 32767])
+def test_n28_a_reading_beyond_type_k_is_no_reason_to_cool(tags, raw):
+    """Only a type K temperature (at most 1372.0 °C, raw 13720) is a valid reading for the cooling;
+    one just beyond it is not, however hot it would read."""
+    from networks.n25_read_thermocouples import ReadThermocouples
+    from networks.n28_cooling_control import CoolingControl
+
+    b = Bench(tags, ReadThermocouples(), CoolingControl())
+    others = {f"TC{n}_Raw": 32767 for n in (2, 3, 4)}
+    assert b.scan(Cooling_Limit=40.0, Cooling_On=True, TC1_Raw=13720, **others)["Cooling_Demand"]
+    assert not b.scan(TC1_Raw=raw)["Cooling_Demand"]
