@@ -280,3 +280,26 @@ def test_n28_a_reading_beyond_type_k_is_no_reason_to_cool(tags, raw):
     others = {f"TC{n}_Raw": 32767 for n in (2, 3, 4)}
     assert b.scan(Cooling_Limit=40.0, Cooling_On=True, TC1_Raw=13720, **others)["Cooling_Demand"]
     assert not b.scan(TC1_Raw=raw)["Cooling_Demand"]
+
+
+def test_n16_a_constant_two_word_write_fills_both_data_words():
+    """A constant written to a 32-bit register (here the SINT32 current register, in mA) goes out as its
+    high word then its low word: -2.5 A is -2500 mA, 16#FFFF then 16#F63C."""
+    from drive_sim.profile import Role
+    from networks.drive_map import Param
+    from networks.n16_write_commands import load
+
+    wide = Param(_nfo().profile.field(Role.current_a), 40001)
+    boxes = {b.outs.get("OUT1"): b.pins.get("IN") for b in load(INIT, wide, -2.5) if getattr(b, "outs", None)}
+    assert (boxes["Write_Len"].value, boxes["Write_Data0"].value, boxes["Write_Data1"].value) == (2, 0xFFFF, 0xF63C)
+
+
+def test_n16_each_encoding_box_is_named_after_its_kind_of_write():
+    """The value boxes are drawn and traced by name: Encode_3 for the speed, Encode_11.. for the presets."""
+    from networks.n16_write_commands import WriteCommands
+    from plc.ladder import Calc
+    from plc.ladder.elements import walk
+
+    net = WriteCommands(_nfo())
+    names = {el.name for r in net.rungs for el in walk(r) if isinstance(el, Calc)}
+    assert names == {"Encode_3", *(f"Encode_{10 + k}" for k in range(1, 8))}
