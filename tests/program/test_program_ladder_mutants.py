@@ -303,3 +303,39 @@ def test_n16_each_encoding_box_is_named_after_its_kind_of_write():
     net = WriteCommands(_nfo())
     names = {el.name for r in net.rungs for el in walk(r) if isinstance(el, Calc)}
     assert names == {"Encode_3", *(f"Encode_{10 + k}" for k in range(1, 8))}
+
+
+def test_not_in_a_parallel_branch_inverts_the_power_that_branch_gets():
+    """LAD's NOT inverts the RLO where it stands: in a branch that is the power at the branch point
+    through the branch's own contacts, so -| X2 |-+-| X0 |-|NOT|-+- is NOT (X2 AND X0) OR (X2 AND X1)."""
+    from itertools import product
+
+    seq = [x0 | x1 << 1 | x2 << 2 for x2, x1, x0 in product((0, 1), repeat=3)]
+    q = scans([Rung(NO("X2"), Parallel((NO("X0"), NOT()), NO("X1")), Coil("Y0"))], seq)
+    for x, out in zip(seq, q):
+        x0, x1, x2 = bit(x, 0), bit(x, 1), bit(x, 2)
+        assert bit(out, 0) == ((not (x2 and x0)) or (x2 and x1)), bin(x)
+
+
+def test_boxes_with_and_without_an_output_compile_and_compute_as_iec_defines_them():
+    """LIMIT clamps IN to [MN, MX]; NORM_X is (VALUE - MIN) / (MAX - MIN); SCALE_X is VALUE * (MAX - MIN) + MIN.
+    A box whose output is wired nowhere still runs (its ENO goes on)."""
+    from plc.ladder import DIV, LIMIT, NORM_X, SCALE_X
+
+    t = [Tag(name="X0", address="%I0.0", type="Bool"), *(Tag(name=f"Y{i}", address=f"%Q0.{i}", type="Bool") for i in range(4)),
+         Tag(name="V0", address="%MW20", type="Int"), Tag(name="F0", address="%MD24", type="Real"),
+         Tag(name="F1", address="%MD28", type="Real")]
+    net = LadderNetwork(1, "boxes", [
+        Rung(NO("X0"), LIMIT(MN=0, IN=9, MX=5, OUT="V0"), NORM_X(MIN=10.0, VALUE=15.0, MAX=30.0, OUT="F0"),
+             SCALE_X(MIN=4.0, VALUE=0.25, MAX=20.0, OUT="F1")),
+        Rung(NO("X0"), LIMIT(MN=0, IN=9, MX=5), Coil("Y0")),
+        Rung(NO("X0"), NORM_X(MIN=0.0, VALUE=1.0, MAX=2.0), SCALE_X(MIN=0.0, VALUE=1.0, MAX=2.0), Coil("Y1")),
+        Rung(NO("X0"), DIV(IN1=1.0, IN2=4.0), Coil("Y2")),
+    ])
+    io = MemoryIO()
+    cpu = CPU(Program([net]), TagTable(t, file="<boxes>"), io, VirtualClock(10_000_000))
+    cpu.startup()
+    io.inputs[0] = 1
+    cpu.scan()
+    assert cpu.read("V0") == 5 and cpu.read("F0") == pytest.approx(0.25) and cpu.read("F1") == pytest.approx(8.0)
+    assert cpu.read("Y0") and cpu.read("Y1") and cpu.read("Y2")
