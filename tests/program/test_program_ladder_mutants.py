@@ -339,3 +339,19 @@ def test_boxes_with_and_without_an_output_compile_and_compute_as_iec_defines_the
     cpu.scan()
     assert cpu.read("V0") == 5 and cpu.read("F0") == pytest.approx(0.25) and cpu.read("F1") == pytest.approx(8.0)
     assert cpu.read("Y0") and cpu.read("Y1") and cpu.read("Y2")
+
+
+def test_a_coil_on_an_indexed_tag_writes_the_tag_the_index_points_at():
+    from plc.ladder import MOVE, Indexed
+
+    q = scans([Rung(MOVE(IN=2, OUT1="#i")), Rung(NO("X0"), Coil(Indexed("Y{}", "#i")))], [1, 0, 1])
+    assert q == [0b100, 0, 0b100]
+
+
+def test_a_box_input_left_unwired_takes_its_default():
+    """IEC defaults: PT = T#0s (a TON with no preset follows IN at once), R = FALSE, PV = 0."""
+    from plc.ladder import CTU, TON
+
+    q = scans([Rung(NO("X0"), TON("T"), Coil("Y0")), Rung(NO("X1"), CTU("C"), Coil("Y1"))], [0, 1, 2, 0])
+    assert [bit(v, 0) for v in q] == [False, True, False, False]
+    assert all(bit(v, 1) for v in q)                                 # Q is CV >= PV: 0 >= 0 at once
