@@ -183,13 +183,13 @@ def test_n18_n19_counts_wrap_as_dint_across_the_hsc_overflow(tags):
     assert b["Rotations_Since_Reset"] == 5 and b["Step_Rotations"] == 5
 
 
-@pytest.mark.parametrize("kind,req", [(INIT, "Req_Init"), (MANUAL, "Req_Manual"), (SPEED, "Req_Speed"),
-                                          (RUN, "Req_Run"), (FAULT_RESET, "Req_Fault_Reset"),
-                                          *((PRESET1 + k, f"Req_Preset{k + 1}") for k in range(7))])
+@pytest.mark.parametrize("kind,req", [(INIT, "Req_Init"), (MANUAL, "Req_Manual"), (SPEED, None), (RUN, None),
+                                      (FAULT_RESET, "Req_Fault_Reset"),
+                                      *((PRESET1 + k, f"Req_Preset{k + 1}") for k in range(7))])
 def test_n16_a_write_displaced_by_a_stop_gets_its_own_request_back(tags, kind, req):
     """Kinds as the tag table's Write_Kind describes them: 1 init, 2 manual, 3 speed, 4 run, 5 stop,
-    6 fault reset, 11-17 presets 1-7. A stop displaces a loaded write that is not on the wire yet;
-    the displaced write is asked for again, as itself."""
+    6 fault reset, 11-17 presets 1-7. A stop displaces a loaded write that is not on the wire yet; the
+    displaced write is asked for again, as itself, except a start's speed or run, which the stop cancels."""
     from drive_sim.profile import load_profile
     from networks.drive_map import DriveMap
     from networks.n16_write_commands import PRIORITY, WriteCommands
@@ -197,7 +197,7 @@ def test_n16_a_write_displaced_by_a_stop_gets_its_own_request_back(tags, kind, r
     b = Bench(tags, WriteCommands(DriveMap.from_profile(load_profile("nfo-sinus"))))
     b.scan(Write_Request=True, Write_Kind=kind, Req_Stop=True, Bus_Owner=0)
     assert b["Write_Kind"] == STOP and b["Write_Request"]
-    assert [r for r in PRIORITY if b[r]] == [req]
+    assert [r for r in PRIORITY if b[r]] == ([req] if req else [])
 
 
 def test_n23_a_step_without_a_preset_wants_no_speed_even_after_one_with(tags):
