@@ -355,3 +355,18 @@ def test_a_box_input_left_unwired_takes_its_default():
     q = scans([Rung(NO("X0"), TON("T"), Coil("Y0")), Rung(NO("X1"), CTU("C"), Coil("Y1"))], [0, 1, 2, 0])
     assert [bit(v, 0) for v in q] == [False, True, False, False]
     assert all(bit(v, 1) for v in q)                                 # Q is CV >= PV: 0 >= 0 at once
+
+
+def test_constants_that_are_no_python_literal_keep_their_own_values():
+    """-inf, +inf and NaN are bound into the compiled code by value; each stays itself."""
+    import math
+
+    from plc.ladder import MOVE
+
+    t = [Tag(name=f"F{i}", address=f"%MD{20 + 4 * i}", type="Real") for i in range(3)]
+    net = LadderNetwork(1, "k", [Rung(MOVE(IN=float("-inf"), OUT1="F0"), MOVE(IN=float("inf"), OUT1="F1"),
+                                      MOVE(IN=float("nan"), OUT1="F2"))])
+    cpu = CPU(Program([net]), TagTable(t, file="<k>"), MemoryIO(), VirtualClock(10_000_000))
+    cpu.startup()
+    cpu.scan()
+    assert cpu.read("F0") == float("-inf") and cpu.read("F1") == float("inf") and math.isnan(cpu.read("F2"))
