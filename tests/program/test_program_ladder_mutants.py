@@ -370,3 +370,15 @@ def test_constants_that_are_no_python_literal_keep_their_own_values():
     cpu.startup()
     cpu.scan()
     assert cpu.read("F0") == float("-inf") and cpu.read("F1") == float("inf") and math.isnan(cpu.read("F2"))
+
+
+def test_a_nested_series_and_an_indexed_contact_with_an_offset():
+    """A tuple inside a rung is a series of its own (X0 AND X1 AND NOT X2); `Indexed(..., offset=1)`
+    reads the tag one past the index, as "X"[#i + 1] does."""
+    from plc.ladder import MOVE, Indexed
+
+    seq = list(range(8))
+    q = scans([Rung(NO("X0"), (NO("X1"), NC("X2")), Coil("Y0")),
+               Rung(MOVE(IN=1, OUT1="#i")), Rung(NO(Indexed("X{}", "#i", 1)), Coil("Y1"))], seq)
+    for x, out in zip(seq, q):
+        assert bit(out, 0) == (bit(x, 0) and bit(x, 1) and not bit(x, 2)) and bit(out, 1) == bit(x, 2), bin(x)
