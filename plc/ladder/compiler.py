@@ -95,7 +95,8 @@ class _Gen:
             return
         if kind == "indexed":
             t = self.bind(("t", op.template), op.template, "t")
-            self.emit(f"s[{t}.format({self.read(op.index)})] = {value}")
+            idx = self.read(op.index)
+            self.emit(f"s[{t}.format({idx}{' + ' + str(op.offset) if op.offset else ''})] = {value}")
             return
         if kind != "tag":
             raise LadderError(f"{self.where}: cannot write to {op!r} (a {kind})")
@@ -224,12 +225,17 @@ class _Gen:
     def box(self, el: Box, rlo: str) -> str:
         r = self.flow(rlo)
         if isinstance(el, (InstanceBox, Calc)) or el.enabled_only:
+            if getattr(el, "instruction", None) == "DIV":     # ENO is FALSE for IN2 = 0
+                eno = self.tmp()
+                self.emit(f"{eno} = False")
+                self.emit(f"if {r}:")
+                self.indent += 1
+                self.enabled_box(el, eno)
+                self.indent -= 1
+                return eno
             self.emit(f"if {r}:")
             self.indent += 1
-            mark = len(self.lines)
             self.enabled_box(el)
-            if len(self.lines) == mark:
-                self.emit("pass")
             self.indent -= 1
             return r
         inst = self.instance(el.name)
@@ -240,7 +246,7 @@ class _Gen:
             self.write(op, f"{inst}.{pin}")
         return q
 
-    def enabled_box(self, el: Box) -> None:
+    def enabled_box(self, el: Box, eno: str | None = None) -> None:
         pins = {p: self.read(op) for p, op in el.pins.items()}
         if isinstance(el, InstanceBox):
             inst = self.instance(el.name)
@@ -274,10 +280,9 @@ class _Gen:
             self.emit(f"{b} = {pins['IN2']}")
             self.emit(f"if {b} != 0:")
             self.indent += 1
+            self.emit(f"{eno} = True")
             if out is not None:
                 self.write(out, f"{a} / {b}")
-            else:
-                self.emit("pass")
             self.indent -= 1
             return
         elif name in ("MIN", "MAX"):

@@ -175,8 +175,8 @@ class _Eval:
             return self.note(el, rin, rin, EN=False)
         pins = {p: self.get(op) for p, op in el.pins.items()}
         result = self.compute(el, pins)
-        if result is _SKIP:
-            return self.note(el, rin, rin, EN=True, **pins)
+        if result is _SKIP:                               # DIV by 0: OUT left alone, ENO FALSE
+            return self.note(el, rin, False, EN=True, **pins)
         outs = result if isinstance(result, dict) else {el.outputs[0]: result}
         for pin, op in el.outs.items():
             if pin in outs:

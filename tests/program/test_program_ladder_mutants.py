@@ -382,3 +382,31 @@ def test_a_nested_series_and_an_indexed_contact_with_an_offset():
                Rung(MOVE(IN=1, OUT1="#i")), Rung(NO(Indexed("X{}", "#i", 1)), Coil("Y1"))], seq)
     for x, out in zip(seq, q):
         assert bit(out, 0) == (bit(x, 0) and bit(x, 1) and not bit(x, 2)) and bit(out, 1) == bit(x, 2), bin(x)
+
+
+def test_div_by_zero_leaves_out_alone_and_its_eno_off_compiled_and_in_the_status_view():
+    """S7-1200 DIV: for IN2 = 0 the result is not written and ENO is FALSE, so what follows gets no power."""
+    from plc.ladder import DIV
+    from plc.ladder.status import Overlay, evaluate
+
+    t = [Tag(name="X0", address="%I0.0", type="Bool"), Tag(name="Y0", address="%Q0.0", type="Bool"),
+         Tag(name="F0", address="%MD20", type="Real"), Tag(name="F1", address="%MD24", type="Real")]
+    net = LadderNetwork(1, "div", [Rung(NO("X0"), DIV(IN1=6.0, IN2="F1", OUT="F0"), Coil("Y0"))])
+    io = MemoryIO()
+    cpu = CPU(Program([net]), TagTable(t, file="<div>"), io, VirtualClock(10_000_000))
+    cpu.startup()
+    io.inputs[0] = 1
+    for divisor, out, powered in ((2.0, 3.0, True), (0.0, 3.0, False), (4.0, 1.5, True)):
+        cpu.modify("F1", divisor)
+        cpu.scan()
+        assert (cpu.read("F0"), cpu.read("Y0")) == (out, powered), divisor
+        status = evaluate(net, Overlay(cpu.read, cpu.now_ns))
+        cut = [eid for eid, (p_in, p_out) in status.flow.items() if p_in and not p_out]   # the DIV, when IN2 = 0
+        assert len(cut) == (0 if powered else 1), (divisor, status.flow)
+
+
+def test_an_indexed_coil_with_an_offset_writes_the_tag_the_index_plus_offset_points_at():
+    from plc.ladder import MOVE, Indexed
+
+    q = scans([Rung(MOVE(IN=2, OUT1="#i")), Rung(NO("X0"), Coil(Indexed("Y{}", "#i", 3)))], [1, 0, 1])
+    assert q == [0b100000, 0, 0b100000]
