@@ -25,7 +25,6 @@ import math
 import numpy as np
 from numba import njit
 
-from drive_sim.plant.config import DATA_TERM_NAMES
 from drive_sim.plant.damper import damper_coefficient, damper_force
 from drive_sim.plant.rigs import FORM_LEVER, RIG_QUARTER_CAR, rig_geometry, rig_jacobian
 from drive_sim.plant.road import road_height, table_height

@@ -171,7 +171,7 @@ def test_estimate_integrates_the_read_back_frequency_and_says_it_is_an_estimate(
 @pytest.mark.serial
 def test_port_counts_from_a_counter_register_of_a_tcp_io_module(tags):
     """Issue 11 item 3: `--port` with `--rotations modbus:tcp://...`; the program completes on the module's count."""
-    modbus_tk = pytest.importorskip("modbus_tk", reason="modbus-tk is the independent I/O module")
+    pytest.importorskip("modbus_tk", reason="modbus-tk is the independent I/O module")
     from modbus_tk import defines, modbus_tcp
 
     port = free_port()
