@@ -22,7 +22,7 @@ EQUILIBRIUM_PROBE_M = 1e-6
 
 _TIRE_CODES = {"point": TIRE_POINT, "area": TIRE_AREA, "volume": TIRE_VOLUME}
 _NAMES = {v: k[2:].lower() for k, v in vars(qc).items() if k.startswith("P_") and k != "P_SIZE"}
-_NAMES.update({qc.P_DATA_TERMS + i: f"data[{n}]" for i, n in enumerate(qc.DATA_TERM_NAMES)})
+_NAMES.update({qc.P_DATA_TERMS + i: f"data[{n}]" for i, n in enumerate(DATA_TERM_NAMES)})
 _NAMES.update({qc.P_HARM + i: f"harmonic[{i}]" for i in range(2 * qc.N_HARMONICS)})
 
 
