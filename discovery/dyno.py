@@ -594,7 +594,7 @@ def _varies_in_training(splits, c: str) -> bool:
     return all(len({d.conditions[c] for d in train}) > 1 for train, _ in splits)
 
 
-def _extend(data, splits, best: tuple[str, ...], best_score, base, groups, say) -> tuple[dict, list, dict, dict]:
+def _extend(data, splits, best_score: "CandidateScore", groups, say) -> tuple[dict, list, dict, dict]:
     """The data-driven step: STLSQ over stroke/velocity products and the channels, kept on held-out gain;
     then every unused channel and every per-file condition on its own, on top of the best model.
 
@@ -607,6 +607,7 @@ def _extend(data, splits, best: tuple[str, ...], best_score, base, groups, say) 
     """
     from .sparse import select
 
+    best = best_score.effects
     keep, skipped = usable_channels(data)
     library = list(DATA_TERMS) + [f"channel:{c}{m}" for c in keep for m in ("", "*sign(v)", "*v")]
     models = {g: DamperModel(best, knots_for(ms)).fit(ms, start=best_score.theta.get(g) or None)
@@ -722,7 +723,7 @@ def analyse(paths: list[str | Path], progress=None, candidates: tuple[str, ...] 
     groups = groups_of(data)
     ranked = sorted(scores[1:], key=lambda s: s.ic)
     best = ranked[0] if ranked and ranked[0].ic < base.ic else base
-    extension, more, channels, conditions = _extend(data, splits, best.effects, best, base, groups, say)
+    extension, more, channels, conditions = _extend(data, splits, best, groups, say)
     for sc in more:
         if sc.heldout_rmse < (1 - MIN_STEP_GAIN) * best.heldout_rmse:
             scores.append(sc)
