@@ -294,17 +294,17 @@ class DamperModel:
         """Std of the nonlinear parameters from the curvature of the profiled SSE."""
         out = {}
         n = sum(d.t.size for d in data)
+        f0 = self.fit_linear(data)  # at the fitted point, which each step below restores
+        s2 = f0 / max(n - self.n_params(), 1)
         for p in nonlin:
             p0 = self.theta[p]
             h = 1e-3 * (BOUNDS[p][1] - BOUNDS[p][0])
-            f0 = self.fit_linear(data)
             self.theta[p] = p0 + h
             fp = self.fit_linear(data)
             self.theta[p] = p0 - h
             fm = self.fit_linear(data)
             self.theta[p] = p0
             curv = (fp - 2 * f0 + fm) / h**2
-            s2 = f0 / max(n - self.n_params(), 1)
             out[p] = float(np.sqrt(2 * s2 / curv)) if curv > 0 else float("inf")
         self.fit_linear(data, with_cov=True)
         return out
