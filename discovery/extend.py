@@ -87,13 +87,13 @@ def usable_channels(pb) -> tuple[list[str], dict[str, str]]:
     return keep, skipped
 
 
-def sensitivities(pb, current, entries) -> np.ndarray:
+def sensitivities(pb, current, obs, entries) -> np.ndarray:
     """Columns ∂y/∂c of the stacked, scaled channels for each entry, around the `current` fit."""
     from drive_sim.plant.config import ForceInput
 
     from .discover import _space, evaluate
 
-    run0 = _space(pb, current.effects, pb.observed(), None, current.values, current.forms)[2]({})
+    run0 = _space(pb, current.effects, obs, None, current.values, current.forms)[2]({})
     y0 = _stack(pb, current.evaluation.sim)
     cols = []
     for entry, path, eps in entries:
@@ -121,7 +121,7 @@ def channel_report(pb, current, obs, D: np.ndarray | None = None, entries=None) 
         return out
     if D is None:
         entries = [e for e in _entries(pb, keep) if e[0].startswith("channel:")]
-        D = sensitivities(pb, cur, entries)
+        D = sensitivities(pb, cur, obs, entries)
     y = np.concatenate([(pb.meas[k] - cur.evaluation.sim[k]) / pb.scale[k] for k in pb.meas])
     tr, te = _masks(pb)
     key = next(iter(pb.meas))
@@ -150,7 +150,7 @@ def extend(pb, current, obs, max_nfev: int = 30) -> dict:
 
     keep, _ = usable_channels(pb)
     entries = _entries(pb, keep)
-    D = sensitivities(pb, current, entries)
+    D = sensitivities(pb, current, obs, entries)
     y = np.concatenate([(pb.meas[k] - current.evaluation.sim[k]) / pb.scale[k] for k in pb.meas])
     tr, te = _masks(pb)
     sp = select(D, y, tr, te, min_gain=MIN_GAIN, max_terms=MAX_TERMS)
