@@ -124,6 +124,7 @@ def channel_report(pb, current, obs, D: np.ndarray | None = None, entries=None) 
         D = sensitivities(pb, cur, obs, entries)
     y = np.concatenate([(pb.meas[k] - cur.evaluation.sim[k]) / pb.scale[k] for k in pb.meas])
     tr, te = _masks(pb)
+    base = float(np.sqrt(np.mean(y[te] ** 2)))
     key = next(iter(pb.meas))
     r_key = (pb.meas[key] - cur.evaluation.sim[key])[pb.test]
     for j, (entry, _, _) in enumerate(entries):
@@ -133,7 +134,6 @@ def channel_report(pb, current, obs, D: np.ndarray | None = None, entries=None) 
         d = D[:, j]
         den = float(d[tr] @ d[tr])
         a = float(d[tr] @ y[tr]) / den if den > 0 else 0.0
-        base = float(np.sqrt(np.mean(y[te] ** 2)))
         after = float(np.sqrt(np.mean((y[te] - a * d[te]) ** 2)))
         corr = float(np.corrcoef(r_key, pb.columns[c][pb.test])[0, 1]) if np.std(pb.columns[c][pb.test]) > 0 else 0.0
         out["checked"][c] = {"corr_with_heldout_residual": corr, "heldout_gain_as_force": 1 - after / base,
