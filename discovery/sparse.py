@@ -67,19 +67,19 @@ def select(X: np.ndarray, y: np.ndarray, train: np.ndarray, test: np.ndarray, mi
     usable = scale > 0
     Xs = np.zeros_like(X)
     Xs[:, usable] = X[:, usable] / scale[usable]
-    yt = y[train]
-    full = _lstsq(Xs[train][:, usable], yt)
+    Xt, yt = Xs[train], y[train]
+    full = _lstsq(Xt[:, usable], yt)
     top = float(np.max(np.abs(full))) if full.size else 0.0
     base = float(np.sqrt(np.mean(y[test] ** 2)))
     path: dict[tuple[int, ...], float] = {(): base}
     if top > 0:
         for lam in np.geomspace(top * 1e-3, top, n_thresholds):
             xi = np.zeros(X.shape[1])
-            xi[usable] = stlsq(Xs[train][:, usable], yt, lam)
+            xi[usable] = stlsq(Xt[:, usable], yt, lam)
             sup = tuple(int(i) for i in np.flatnonzero(usable)[np.flatnonzero(xi[usable])])
             if len(sup) > max_terms or sup in path:
                 continue
-            c = _lstsq(Xs[train][:, list(sup)], yt)
+            c = _lstsq(Xt[:, list(sup)], yt)
             path[sup] = float(np.sqrt(np.mean((y[test] - Xs[test][:, list(sup)] @ c) ** 2)))
     best = min(path.values())
     ok = [s for s, r in path.items() if r <= best * (1 + TOLERANCE)]
@@ -88,5 +88,5 @@ def select(X: np.ndarray, y: np.ndarray, train: np.ndarray, test: np.ndarray, mi
         support = ()
     coef = np.zeros(X.shape[1])
     if support:
-        coef[list(support)] = _lstsq(Xs[train][:, list(support)], yt) / scale[list(support)]
+        coef[list(support)] = _lstsq(Xt[:, list(support)], yt) / scale[list(support)]
     return SparseFit(support, coef, path[support], base, sorted(path.items(), key=lambda kv: len(kv[0])))
