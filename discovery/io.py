@@ -80,13 +80,21 @@ class Recording:
                          dict(self.conditions), self.first_line + i0, {k: v[i0:i1] for k, v in self.extra.items()})
 
 
-def _parse_header(path: Path, name: str) -> tuple[str, str] | None:
-    """(quantity, unit) of a header cell, or None for a column the tool does not use."""
+def _name_unit(name: str) -> tuple[str, str] | None:
+    """(name, unit) of a header cell as written (`Force (N)`, `travel_m`), lower case; None if it is neither form."""
     m = _HEADER.match(name)
     if not m:
         return None
-    base = m.group("name").strip().lower().replace(" ", "_")
-    unit = (m.group("unit") or m.group("suffix") or "").strip().lower()
+    unit = m.group("unit") or m.group("suffix") or ""
+    return m.group("name").strip().lower().replace(" ", "_"), unit.strip().lower()
+
+
+def _parse_header(path: Path, name: str) -> tuple[str, str] | None:
+    """(quantity, unit) of a header cell, or None for a column the tool does not use."""
+    cell = _name_unit(name)
+    if cell is None:
+        return None
+    base, unit = cell
     if base == "timestamp":
         return ("timestamp", "iso")
     if base == "t":
@@ -223,9 +231,7 @@ def _extra_columns(path: Path, header: list[str], data, used: set[int]) -> dict[
     for i, name in enumerate(header):
         if i in used or not name.strip():
             continue
-        m = _HEADER.match(name)
-        base = m.group("name").strip().lower().replace(" ", "_") if m else ""
-        unit = ((m.group("unit") or m.group("suffix") or "").strip().lower()) if m else ""
+        base, unit = _name_unit(name) or ("", "")
         if base in _QUANTITIES and unit == "v" and base != "velocity":
             continue
         try:
