@@ -85,7 +85,7 @@ def file_report(pb: Problem, res: dict) -> dict:
                         "residual": characterise(pb, best.evaluation, test)}
     if res["verdict"] == "unexplained":
         ref = best if best is not None else base
-        ch = characterise(pb, ref.evaluation, test)
+        ch = (out["after"] if best is not None else out["baseline"])["residual"]  # characterise(ref), made above
         out["where"] = {
             "frequency_hz": ch["spectrum"]["dominant_hz"],
             "drum_orders": ch["spectrum"]["dominant_orders"],
