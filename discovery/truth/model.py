@@ -109,7 +109,12 @@ def ring_envelope(s: np.ndarray, w: np.ndarray, radius: float) -> np.ndarray:
     ds = float(s[1] - s[0])
     half = int(radius / ds)
     xs = np.arange(-half, half + 1) * ds
-    drop = radius - np.sqrt(np.maximum(radius**2 - xs**2, 0.0))
+    return _highest_contact(w, radius - np.sqrt(np.maximum(radius**2 - xs**2, 0.0)))
+
+
+def _highest_contact(w: np.ndarray, drop: np.ndarray) -> np.ndarray:
+    """max_k [w(s + x_k) − drop_k] over a rigid shape's symmetric samples x_k, the profile periodic on the drum."""
+    half = (drop.size - 1) // 2
     wp = np.concatenate([w[-half:], w, w[:half]])
     out = np.full_like(w, -np.inf)
     for k, d in enumerate(drop):
@@ -122,11 +127,7 @@ def elliptic_cams(s: np.ndarray, w: np.ndarray, a: float, b: float, c: float, sp
     ds = float(s[1] - s[0])
     half = int(a / ds)
     xs = np.arange(-half, half + 1) * ds
-    drop = b * (1 - np.clip(1 - np.abs(xs / a) ** c, 0, 1) ** (1 / c))
-    wp = np.concatenate([w[-half:], w, w[:half]])
-    env = np.full_like(w, -np.inf)
-    for k, d in enumerate(drop):
-        env = np.maximum(env, wp[k:k + w.size] - d)
+    env = _highest_contact(w, b * (1 - np.clip(1 - np.abs(xs / a) ** c, 0, 1) ** (1 / c)))
     shift = int(round(0.5 * spacing / ds))
     return 0.5 * (np.roll(env, shift) + np.roll(env, -shift))
 
