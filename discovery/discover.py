@@ -607,11 +607,15 @@ NOISE_FLOOR_SCALED = 1e-3
 output) is compared at this resolution, not at the integrator's."""
 
 
+def drum_arc_m(pb: Problem, offset_s: float) -> np.ndarray:
+    """Drum arc [m] under the wheel at each sample (a drum run)."""
+    return (pb.lead_s + offset_s + pb.t) * pb.run.drum.speed_kmh / 3.6
+
+
 def drum_angle_deg(pb: Problem, offset_s: float) -> np.ndarray | None:
     if pb.period_s is None:
         return None
-    arc = (pb.lead_s + offset_s + pb.t) * pb.run.drum.speed_kmh / 3.6
-    return np.degrees(arc / pb.run.drum.radius_m) % 360.0
+    return np.degrees(drum_arc_m(pb, offset_s) / pb.run.drum.radius_m) % 360.0
 
 
 def characterise(pb: Problem, ev: Evaluation, mask: np.ndarray) -> dict:
@@ -635,15 +639,15 @@ def characterise(pb: Problem, ev: Evaluation, mask: np.ndarray) -> dict:
 
 def metrics_for(pb: Problem, ev: Evaluation, mask: np.ndarray) -> dict:
     rev = revolutions(pb, ev.offset_s)
+    if pb.period_s is not None:
+        circ = 2 * math.pi * pb.run.drum.radius_m
+        at = drum_arc_m(pb, ev.offset_s)[mask] % circ
     out = {}
     for k in pb.meas:
         m, s = pb.meas[k][mask], ev.sim[k][mask]
         out[k] = M.fit_metrics(pb.t[mask], m, s, rev[mask])
         if pb.period_s is not None:
-            arc = (pb.lead_s + ev.offset_s + pb.t) * pb.run.drum.speed_kmh / 3.6
-            circ = 2 * math.pi * pb.run.drum.radius_m
-            out[k]["per_bump"] = M.per_bump(m, s, arc[mask] % circ, pb.run.cams, circ,
-                                            after_m=0.3 * circ / max(len(pb.run.cams), 1))
+            out[k]["per_bump"] = M.per_bump(m, s, at, pb.run.cams, circ, after_m=0.3 * circ / max(len(pb.run.cams), 1))
     return out
 
 
