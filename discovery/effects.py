@@ -7,7 +7,7 @@ the discovery never integrates anything itself: a candidate is the run with
 
 Parameters are named by their dotted path in the run file, have SI units and
 bounds; some bounds depend on the run (a tire damping relative to the rig's, a
-bump-stop onset inside the measured travel), so `Effect.space(run, obs)` returns
+bump-stop onset inside the measured travel), so `Effect.form_space(obs)` returns
 the concrete search space. Constants an effect needs but that one recording cannot
 separate from its main parameter (a gas chamber length, the oil's heat capacity)
 are fixed here and named in the report.
