@@ -444,7 +444,7 @@ def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30
     the current point.
     """
     t0 = _time.perf_counter()
-    held_vals = {k: v for k, v in held.values.items()} if held is not None else None
+    held_vals = dict(held.values) if held is not None else None
     all_effects = tuple(held.effects) + tuple(effects) if held is not None else tuple(effects)
     forms = {**(held.forms if held is not None else {}), **(forms or {})}
     params, fixed, run_with = _space(pb, all_effects, obs, hints, held_vals, forms)
