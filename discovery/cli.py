@@ -76,19 +76,8 @@ def _validate_dyno(args, say):
                                "a suspension run needs --run RUN.yaml", 1)
     result = dyno.analyse(args.data, progress=say, sidecar=sidecar)
     images = dyno_report.plots(result, args.plots) if args.plots else []
-    rel = Path(args.report).parent if args.report else None
-    md = dyno_report.markdown(result, images, rel_to=_common(rel, images))
+    md = dyno_report.markdown(result, images, rel_to=Path(args.report).parent if args.report else None)
     return dyno_report.public(result), images, md
-
-
-def _common(rel, images):
-    if rel is None or not images:
-        return None
-    try:
-        Path(images[0]).resolve().relative_to(rel.resolve())
-        return rel
-    except ValueError:
-        return None
 
 
 def _validate_run(args, say):

@@ -6,7 +6,7 @@ from pathlib import Path
 import textwrap
 
 from .dyno import label
-from .report import save_figure, strip_private
+from .report import image_links, save_figure, strip_private
 
 
 def public(result: dict) -> dict:
@@ -127,10 +127,7 @@ def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None
                      f"{where['rms_near_reversal_N']:.1f} N RMS near velocity reversal (|v| < 20 % of max), "
                      f"{where['rms_elsewhere_N']:.1f} N elsewhere.")
     if images:
-        lines.append("")
-        for p in images:
-            rel = Path(p).relative_to(rel_to) if rel_to else Path(p)
-            lines.append(f"![{Path(p).stem}]({rel.as_posix()})")
+        lines += [""] + image_links(images, rel_to)
     return "\n".join(lines) + "\n"
 
 

@@ -306,13 +306,19 @@ def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None
                     f"`{k}` = {v:.4g}" for k, v in ext["terms"].items())
                     + f" ({100 * ext['heldout_gain']:+.0f} % held out on top of {ext['on_top_of']}).")
         lines.append("")
-    if images:
-        for p in images:
-            rel = Path(p)
-            if rel_to is not None:
-                try:
-                    rel = Path(p).resolve().relative_to(Path(rel_to).resolve())
-                except ValueError:
-                    pass
-            lines.append(f"![{Path(p).stem}]({rel.as_posix()})")
+    lines += image_links(images or [], rel_to)
     return "\n".join(lines) + "\n"
+
+
+def image_links(images: list[Path], rel_to: Path | None) -> list[str]:
+    """Markdown image lines, relative to `rel_to` (the report's folder) where an image lies below it."""
+    out = []
+    for p in images:
+        rel = Path(p)
+        if rel_to is not None:
+            try:
+                rel = Path(p).resolve().relative_to(Path(rel_to).resolve())
+            except ValueError:
+                pass
+        out.append(f"![{Path(p).stem}]({rel.as_posix()})")
+    return out

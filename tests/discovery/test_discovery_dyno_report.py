@@ -123,3 +123,17 @@ def test_findings_follow_the_stated_order_and_a_wrong_signed_stiffness_stands_in
 def test_stand_in_only_for_a_wrong_sign_beyond_its_uncertainty(value, std, flagged):
     out = dyno.stand_ins({"k_gas_N_per_m@s": value, "delay_s@s": -value}, {"k_gas_N_per_m@s": std, "delay_s@s": std})
     assert ("k_gas_N_per_m@s" in out) is flagged and "delay_s@s" not in out
+
+
+def test_image_links_are_relative_to_the_report_however_the_paths_are_spelled(tmp_path, monkeypatch):
+    """`--plots` given absolute and `--report` relative (or the other way) must not break the report."""
+    from discovery.report import image_links
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "out" / "plots").mkdir(parents=True)
+    inside, outside = tmp_path / "out" / "plots" / "a.png", tmp_path / "b.png"
+    assert image_links([inside, outside], rel_to=tmp_path / "out") == ["![a](plots/a.png)",
+                                                                        f"![b]({outside.as_posix()})"]
+    assert image_links([inside], rel_to=type(tmp_path)("out")) == ["![a](plots/a.png)"]
+    assert image_links([type(tmp_path)("out/plots/a.png")], rel_to=tmp_path / "out") == ["![a](plots/a.png)"]
+    assert image_links([inside], rel_to=None) == [f"![a]({inside.as_posix()})"]
