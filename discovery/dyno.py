@@ -487,13 +487,18 @@ def score(effects: tuple[str, ...], splits, terms: tuple[str, ...] = ()) -> Cand
                           n_cycles * np.log(mse) + k * np.log(n_cycles), k, theta)
 
 
+def near_reversal(d: DynoData) -> np.ndarray:
+    """Samples near a velocity reversal: |v| below 20 % of the file's largest."""
+    return np.abs(d.v) < 0.2 * np.abs(d.v).max()
+
+
 def residual_evidence(d: DynoData, r: np.ndarray) -> dict[str, float]:
     """Correlations of a residual with the candidate signals."""
     def corr(a):
         a = np.asarray(a, float)
         return float(np.corrcoef(r, a)[0, 1]) if np.std(a) > 0 else 0.0
     acc = np.gradient(d.v, d.t)
-    near_rev = np.abs(d.v) < 0.2 * np.abs(d.v).max()
+    near_rev = near_reversal(d)
     return {
         "corr_velocity_sign": corr(np.sign(d.v)),
         "corr_position": corr(d.x),
@@ -524,7 +529,7 @@ def _verdict(data: list[DynoData], full: dict, findings: list[dict], base: "Cand
     near, far = [], []
     for d in data:
         r = d.force - full[best_fx][d.valving].predict(d)
-        rev = np.abs(d.v) < 0.2 * np.abs(d.v).max()
+        rev = near_reversal(d)
         near.append(r[rev])
         far.append(r[~rev])
     return {"verdict": "unexplained", "noise_N": noise,
