@@ -294,17 +294,17 @@ class DamperModel:
         """Std of the nonlinear parameters from the curvature of the profiled SSE."""
         out = {}
         n = sum(d.t.size for d in data)
+        f0 = self.fit_linear(data)  # at the fitted point, which each step below restores
+        s2 = f0 / max(n - self.n_params(), 1)
         for p in nonlin:
             p0 = self.theta[p]
             h = 1e-3 * (BOUNDS[p][1] - BOUNDS[p][0])
-            f0 = self.fit_linear(data)
             self.theta[p] = p0 + h
             fp = self.fit_linear(data)
             self.theta[p] = p0 - h
             fm = self.fit_linear(data)
             self.theta[p] = p0
             curv = (fp - 2 * f0 + fm) / h**2
-            s2 = f0 / max(n - self.n_params(), 1)
             out[p] = float(np.sqrt(2 * s2 / curv)) if curv > 0 else float("inf")
         self.fit_linear(data, with_cov=True)
         return out
@@ -487,13 +487,18 @@ def score(effects: tuple[str, ...], splits, terms: tuple[str, ...] = ()) -> Cand
                           n_cycles * np.log(mse) + k * np.log(n_cycles), k, theta)
 
 
+def near_reversal(d: DynoData) -> np.ndarray:
+    """Samples near a velocity reversal: |v| below 20 % of the file's largest."""
+    return np.abs(d.v) < 0.2 * np.abs(d.v).max()
+
+
 def residual_evidence(d: DynoData, r: np.ndarray) -> dict[str, float]:
     """Correlations of a residual with the candidate signals."""
     def corr(a):
         a = np.asarray(a, float)
         return float(np.corrcoef(r, a)[0, 1]) if np.std(a) > 0 else 0.0
     acc = np.gradient(d.v, d.t)
-    near_rev = np.abs(d.v) < 0.2 * np.abs(d.v).max()
+    near_rev = near_reversal(d)
     return {
         "corr_velocity_sign": corr(np.sign(d.v)),
         "corr_position": corr(d.x),
@@ -524,7 +529,7 @@ def _verdict(data: list[DynoData], full: dict, findings: list[dict], base: "Cand
     near, far = [], []
     for d in data:
         r = d.force - full[best_fx][d.valving].predict(d)
-        rev = np.abs(d.v) < 0.2 * np.abs(d.v).max()
+        rev = near_reversal(d)
         near.append(r[rev])
         far.append(r[~rev])
     return {"verdict": "unexplained", "noise_N": noise,
@@ -594,7 +599,7 @@ def _varies_in_training(splits, c: str) -> bool:
     return all(len({d.conditions[c] for d in train}) > 1 for train, _ in splits)
 
 
-def _extend(data, splits, best: tuple[str, ...], best_score, base, groups, say) -> tuple[dict, list, dict, dict]:
+def _extend(data, splits, best_score: "CandidateScore", groups, say) -> tuple[dict, list, dict, dict]:
     """The data-driven step: STLSQ over stroke/velocity products and the channels, kept on held-out gain;
     then every unused channel and every per-file condition on its own, on top of the best model.
 
@@ -607,6 +612,7 @@ def _extend(data, splits, best: tuple[str, ...], best_score, base, groups, say) 
     """
     from .sparse import select
 
+    best = best_score.effects
     keep, skipped = usable_channels(data)
     library = list(DATA_TERMS) + [f"channel:{c}{m}" for c in keep for m in ("", "*sign(v)", "*v")]
     models = {g: DamperModel(best, knots_for(ms)).fit(ms, start=best_score.theta.get(g) or None)
@@ -722,7 +728,7 @@ def analyse(paths: list[str | Path], progress=None, candidates: tuple[str, ...] 
     groups = groups_of(data)
     ranked = sorted(scores[1:], key=lambda s: s.ic)
     best = ranked[0] if ranked and ranked[0].ic < base.ic else base
-    extension, more, channels, conditions = _extend(data, splits, best.effects, best, base, groups, say)
+    extension, more, channels, conditions = _extend(data, splits, best, groups, say)
     for sc in more:
         if sc.heldout_rmse < (1 - MIN_STEP_GAIN) * best.heldout_rmse:
             scores.append(sc)

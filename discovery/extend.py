@@ -87,13 +87,13 @@ def usable_channels(pb) -> tuple[list[str], dict[str, str]]:
     return keep, skipped
 
 
-def sensitivities(pb, current, entries) -> np.ndarray:
+def sensitivities(pb, current, obs, entries) -> np.ndarray:
     """Columns ∂y/∂c of the stacked, scaled channels for each entry, around the `current` fit."""
     from drive_sim.plant.config import ForceInput
 
     from .discover import _space, evaluate
 
-    run0 = _space(pb, current.effects, pb.observed(), None, current.values, current.forms)[2]({})
+    run0 = _space(pb, current.effects, obs, None, current.values, current.forms)[2]({})
     y0 = _stack(pb, current.evaluation.sim)
     cols = []
     for entry, path, eps in entries:
@@ -121,9 +121,10 @@ def channel_report(pb, current, obs, D: np.ndarray | None = None, entries=None) 
         return out
     if D is None:
         entries = [e for e in _entries(pb, keep) if e[0].startswith("channel:")]
-        D = sensitivities(pb, cur, entries)
+        D = sensitivities(pb, cur, obs, entries)
     y = np.concatenate([(pb.meas[k] - cur.evaluation.sim[k]) / pb.scale[k] for k in pb.meas])
     tr, te = _masks(pb)
+    base = float(np.sqrt(np.mean(y[te] ** 2)))
     key = next(iter(pb.meas))
     r_key = (pb.meas[key] - cur.evaluation.sim[key])[pb.test]
     for j, (entry, _, _) in enumerate(entries):
@@ -133,7 +134,6 @@ def channel_report(pb, current, obs, D: np.ndarray | None = None, entries=None) 
         d = D[:, j]
         den = float(d[tr] @ d[tr])
         a = float(d[tr] @ y[tr]) / den if den > 0 else 0.0
-        base = float(np.sqrt(np.mean(y[te] ** 2)))
         after = float(np.sqrt(np.mean((y[te] - a * d[te]) ** 2)))
         corr = float(np.corrcoef(r_key, pb.columns[c][pb.test])[0, 1]) if np.std(pb.columns[c][pb.test]) > 0 else 0.0
         out["checked"][c] = {"corr_with_heldout_residual": corr, "heldout_gain_as_force": 1 - after / base,
@@ -150,7 +150,7 @@ def extend(pb, current, obs, max_nfev: int = 30) -> dict:
 
     keep, _ = usable_channels(pb)
     entries = _entries(pb, keep)
-    D = sensitivities(pb, current, entries)
+    D = sensitivities(pb, current, obs, entries)
     y = np.concatenate([(pb.meas[k] - current.evaluation.sim[k]) / pb.scale[k] for k in pb.meas])
     tr, te = _masks(pb)
     sp = select(D, y, tr, te, min_gain=MIN_GAIN, max_terms=MAX_TERMS)
