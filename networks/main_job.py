@@ -403,28 +403,23 @@ def build_session(program: str | TestProgram = "demo", *, profile: str = "nfo-si
     mb_port = Port(link)
     dmap = DriveMap.from_profile(prof)
     prog = build_program(dmap, mb_port, test_program)
-    try:
+    try:  # a rotation source or an action (an ActionError is a ValueError) refused: close what is open
         source = make_source(rotations, emulated=drive_plant is not None,
                              read_hz=lambda: cpu.read("Drive_Output_Hz"))
-    except ValueError:
-        for close in reversed(closers):
-            close()
-        raise
-    if source is not None:
-        closers.append(source.close)
-    if drive_plant is not None:
-        io = PlantIO(drive_plant, lock=lock if realtime else None, rotations=source)
-    else:
-        io = FieldIO(source or NoRotations())
-    if realtime or paced:
-        clock, config = RealClock(), CPUConfig(min_cycle_ms=max(1, round(cycle_ms)))
-    else:
-        clock, config = VirtualClock(cycle_ns), CPUConfig()
-    cpu = CPU(prog, tags, io, clock, config, trace=trace)
-    acts = list(actions) if actions is not None else [parse_at(a) for a in DEFAULT_ACTIONS]
-    try:
+        if source is not None:
+            closers.append(source.close)
+        if drive_plant is not None:
+            io = PlantIO(drive_plant, lock=lock if realtime else None, rotations=source)
+        else:
+            io = FieldIO(source or NoRotations())
+        if realtime or paced:
+            clock, config = RealClock(), CPUConfig(min_cycle_ms=max(1, round(cycle_ms)))
+        else:
+            clock, config = VirtualClock(cycle_ns), CPUConfig()
+        cpu = CPU(prog, tags, io, clock, config, trace=trace)
+        acts = list(actions) if actions is not None else [parse_at(a) for a in DEFAULT_ACTIONS]
         runner = ActionRunner(cpu, acts, thermocouples=io.thermocouples, line=line)
-    except ActionError:
+    except ValueError:
         for close in reversed(closers):
             close()
         raise
