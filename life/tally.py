@@ -26,8 +26,10 @@ def bin_edges(lo: float, hi: float, width: float) -> np.ndarray:
     return np.linspace(lo, hi, n + 1)
 
 
-def _up(a: float, b: float, threshold: float) -> int:
-    return int(a < threshold <= b)
+def _at_join(last: tuple[float, float], first: tuple[float, float], threshold: float) -> tuple[int, int]:
+    """(bottoming, lift-off) events between a stretch ending at `last` and one starting at `first`,
+    each a (travel, contact) sample: travel rising through `threshold`, contact going from 1 to 0."""
+    return int(last[0] < threshold <= first[0]), int(last[1] == 1.0 and first[1] == 0.0)
 
 
 @dataclass
@@ -96,8 +98,8 @@ def summarize(seg: Segment, settings: LifeSettings) -> Summary:
 def join(parts: list[Summary], settings: LifeSettings) -> Summary:
     """Consecutive summaries as one (a block of several revolutions)."""
     thr = settings.bottoming_travel_m
-    inner_b = sum(_up(a.last[0], b.first[0], thr) for a, b in zip(parts, parts[1:]))
-    inner_l = sum(int(a.last[1] == 1.0 and b.first[1] == 0.0) for a, b in zip(parts, parts[1:]))
+    joins = [_at_join(a.last, b.first, thr) for a, b in zip(parts, parts[1:])]
+    inner_b, inner_l = sum(b for b, _ in joins), sum(lift for _, lift in joins)
     return Summary(
         travel_hist_s=sum(p.travel_hist_s for p in parts), velocity_hist_s=sum(p.velocity_hist_s for p in parts),
         outside_s=(sum(p.outside_s[0] for p in parts), sum(p.outside_s[1] for p in parts)),
@@ -146,11 +148,13 @@ class Tally:
         if self.first is None:
             self.first = s.first
         if self.last is not None:
-            self.bottoming += _up(self.last[0], s.first[0], thr)
-            self.lift_offs += int(self.last[1] == 1.0 and s.first[1] == 0.0)
+            b, lift = _at_join(self.last, s.first, thr)
+            self.bottoming += b
+            self.lift_offs += lift
         # each further copy follows the block's own end
-        self.bottoming += repeat * s.bottoming + (repeat - 1) * _up(s.last[0], s.first[0], thr)
-        self.lift_offs += repeat * s.lift_offs + (repeat - 1) * int(s.last[1] == 1.0 and s.first[1] == 0.0)
+        b, lift = _at_join(s.last, s.first, thr)
+        self.bottoming += repeat * s.bottoming + (repeat - 1) * b
+        self.lift_offs += repeat * s.lift_offs + (repeat - 1) * lift
         self.travel_hist_s += repeat * s.travel_hist_s
         self.velocity_hist_s += repeat * s.velocity_hist_s
         self.outside_s += repeat * np.asarray(s.outside_s)
@@ -177,8 +181,9 @@ class Tally:
             return
         if self.last is not None:
             # the join between the two stretches: `other` counted its own start against nothing
-            self.bottoming += _up(self.last[0], other.first[0], thr)
-            self.lift_offs += int(self.last[1] == 1.0 and other.first[1] == 0.0)
+            b, lift = _at_join(self.last, other.first, thr)
+            self.bottoming += b
+            self.lift_offs += lift
         else:
             self.first = other.first
         for name in ("bottoming", "lift_offs", "airborne_s", "energy_damper_J", "energy_tire_J",
