@@ -104,7 +104,7 @@ class AccessRules:
                     raise Refused(ADDRESS, f"the write covers only part of {tag.name} ({tag.address})")
                 raw = data[a.byte - start:a.byte - start + a.nbytes]
                 value = (raw[0] >> a.bit) & 1 == 1 if a.width == "X" else struct.unpack(TYPES[tag.type].fmt, raw)[0]
-                writes[tag.name] = Write(tag.name, self.check(tag.name, value), _value(snapshot, tag))
+                writes[tag.name] = Write(tag.name, self.check(tag.name, value), tag_value(snapshot, tag))
         return list(writes.values())
 
     def write_bit(self, snapshot: Snapshot, area: str, db: int | None, byte: int, bit: int, on: bool) -> Write:
@@ -117,7 +117,7 @@ class AccessRules:
         for tag in self._in_byte.get((key, byte), ()):
             a = tag.location
             if a.width == "X" and a.bit == bit:
-                return Write(tag.name, self.check(tag.name, on), _value(snapshot, tag))
+                return Write(tag.name, self.check(tag.name, on), tag_value(snapshot, tag))
             if a.width != "X":
                 raise Refused(ADDRESS, f"bit {bit} of byte {byte} is part of {tag.name} ({tag.address})")
         raise Refused(UNTAGGED, f"{_name(area, db)} bit {byte}.{bit} belongs to no tag")
@@ -152,7 +152,8 @@ class AccessRules:
             raise Refused(READ_ONLY, "this door is read-only")
 
 
-def _value(snapshot: Snapshot, tag: Tag) -> Any:
+def tag_value(snapshot: Snapshot, tag: Tag) -> Any:
+    """The value of `tag` in `snapshot`."""
     a = tag.location
     view = snapshot.area(a.key)
     if a.width == "X":

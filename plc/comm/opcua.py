@@ -242,7 +242,7 @@ class OpcUaDoor:
                     self.channel.refused("opcua", who, tag.name, requested, why[1])
                 continue
             codes.append(ua.StatusCodes.Good)
-            passed.append((k, Write(tag.name, value, _decode(snapshot, tag, self.image.layout))))
+            passed.append((k, Write(tag.name, value, access.tag_value(snapshot, tag))))
         if passed:
             failure = await self.channel.submit_async("opcua", who, [w for _, w in passed])
             if failure is not None:
@@ -268,11 +268,6 @@ def _python(value: Any, wanted: ua.VariantType, given: ua.VariantType) -> Any:
     if given != wanted:
         raise Refused(access.TYPE, f"expected {wanted.name}, got {given.name}")
     return value
-
-
-def _decode(snapshot: Any, tag: Tag, layout: Any) -> Any:
-    (_, decode), = tag_decoders(layout, [tag])
-    return decode(snapshot.data)
 
 
 def _variable_items(tag: Tag, nodeid: ua.NodeId, parent: ua.NodeId, ns: int, writable: bool) -> list[ua.AddNodesItem]:
