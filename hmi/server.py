@@ -560,8 +560,9 @@ def _add_user(args) -> int:
     return 0
 
 
-def _link(args, tags_path: str | None):
-    """The PLC behind the HMI: a trace played back, or the program on a soft-PLC in real time."""
+def _link(args, tags_path: str | None) -> tuple[Any, HmiConfig, Texts]:
+    """The PLC behind the HMI (a trace played back, or the program on a soft-PLC in real time),
+    and the HMI's configuration and texts checked against its tags."""
     from plc.tags import TagTable
     from hmi.plc_link import SessionLink, TraceLink
 
@@ -569,19 +570,19 @@ def _link(args, tags_path: str | None):
         from hmi.replay import Replay
         replay = Replay.load(args.trace)
         tags = TagTable.load(tags_path) if tags_path else replay.tag_table()
-        return TraceLink(replay, list(tags))
+        return (TraceLink(replay, list(tags)), *_check_config(args, {t.name for t in tags}))
     from networks.main_job import build_session
     from networks.program import tags_path as program_tags
     from networks.program_file import load_program
 
     program = load_program(args.program)
     tags = TagTable.load(tags_path or program_tags())
-    _check_config(args, {t.name for t in tags})    # before the model's tables take their seconds
+    checked = _check_config(args, {t.name for t in tags})    # before the model's tables take their seconds
     if args.drive == "sim" and args.plant == "suspension":
         print(f"camdrum hmi: preparing the suspension model for {program.name} (its speed tables)...", flush=True)
     session = build_session(program, plant=args.plant, realtime=True,
                             port=None if args.drive == "sim" else args.drive, actions=[], tags=tags)
-    return SessionLink(session, list(session.cpu.tags))
+    return (SessionLink(session, list(session.cpu.tags)), *checked)
 
 
 def _check_config(args, names: set[str]) -> tuple[HmiConfig, Texts]:
@@ -610,8 +611,7 @@ def main(argv: list[str]) -> int:
     try:
         users = UserStore.load(args.config)
         ctx = _ssl_context(args)
-        link = _link(args, args.tags)
-        config, texts = _check_config(args, {t.name for t in link.tags})
+        link, config, texts = _link(args, args.tags)
     except (PLCError, OSError, ValueError, ssl.SSLError) as exc:
         print(f"camdrum hmi: {exc}", file=sys.stderr)
         return 2
