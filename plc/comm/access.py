@@ -102,8 +102,7 @@ class AccessRules:
                 a = tag.location
                 if a.byte < start or a.byte + a.nbytes > end:
                     raise Refused(ADDRESS, f"the write covers only part of {tag.name} ({tag.address})")
-                raw = data[a.byte - start:a.byte - start + a.nbytes]
-                value = (raw[0] >> a.bit) & 1 == 1 if a.width == "X" else struct.unpack(TYPES[tag.type].fmt, raw)[0]
+                value = _decode(data, a.byte - start, tag)
                 writes[tag.name] = Write(tag.name, self.check(tag.name, value), tag_value(snapshot, tag))
         return list(writes.values())
 
@@ -154,11 +153,15 @@ class AccessRules:
 
 def tag_value(snapshot: Snapshot, tag: Tag) -> Any:
     """The value of `tag` in `snapshot`."""
+    return _decode(snapshot.area(tag.location.key), tag.location.byte, tag)
+
+
+def _decode(buf: bytes | memoryview, at: int, tag: Tag) -> Any:
+    """`tag`'s value from its bytes starting at `buf[at]`."""
     a = tag.location
-    view = snapshot.area(a.key)
     if a.width == "X":
-        return view[a.byte] >> a.bit & 1 == 1
-    return struct.unpack_from(TYPES[tag.type].fmt, view, a.byte)[0]
+        return buf[at] >> a.bit & 1 == 1
+    return struct.unpack_from(TYPES[tag.type].fmt, buf, at)[0]
 
 
 def _name(area: str, db: int | None) -> str:
