@@ -102,9 +102,8 @@ class AccessRules:
                 a = tag.location
                 if a.byte < start or a.byte + a.nbytes > end:
                     raise Refused(ADDRESS, f"the write covers only part of {tag.name} ({tag.address})")
-                raw = data[a.byte - start:a.byte - start + a.nbytes]
-                value = (raw[0] >> a.bit) & 1 == 1 if a.width == "X" else struct.unpack(TYPES[tag.type].fmt, raw)[0]
-                writes[tag.name] = Write(tag.name, self.check(tag.name, value), _value(snapshot, tag))
+                value = _decode(data, a.byte - start, tag)
+                writes[tag.name] = Write(tag.name, self.check(tag.name, value), tag_value(snapshot, tag))
         return list(writes.values())
 
     def write_bit(self, snapshot: Snapshot, area: str, db: int | None, byte: int, bit: int, on: bool) -> Write:
@@ -117,7 +116,7 @@ class AccessRules:
         for tag in self._in_byte.get((key, byte), ()):
             a = tag.location
             if a.width == "X" and a.bit == bit:
-                return Write(tag.name, self.check(tag.name, on), _value(snapshot, tag))
+                return Write(tag.name, self.check(tag.name, on), tag_value(snapshot, tag))
             if a.width != "X":
                 raise Refused(ADDRESS, f"bit {bit} of byte {byte} is part of {tag.name} ({tag.address})")
         raise Refused(UNTAGGED, f"{_name(area, db)} bit {byte}.{bit} belongs to no tag")
@@ -152,12 +151,17 @@ class AccessRules:
             raise Refused(READ_ONLY, "this door is read-only")
 
 
-def _value(snapshot: Snapshot, tag: Tag) -> Any:
+def tag_value(snapshot: Snapshot, tag: Tag) -> Any:
+    """The value of `tag` in `snapshot`."""
+    return _decode(snapshot.area(tag.location.key), tag.location.byte, tag)
+
+
+def _decode(buf: bytes | memoryview, at: int, tag: Tag) -> Any:
+    """`tag`'s value from its bytes starting at `buf[at]`."""
     a = tag.location
-    view = snapshot.area(a.key)
     if a.width == "X":
-        return view[a.byte] >> a.bit & 1 == 1
-    return struct.unpack_from(TYPES[tag.type].fmt, view, a.byte)[0]
+        return buf[at] >> a.bit & 1 == 1
+    return struct.unpack_from(TYPES[tag.type].fmt, buf, at)[0]
 
 
 def _name(area: str, db: int | None) -> str:
