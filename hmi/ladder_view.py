@@ -25,8 +25,6 @@ from plc.ladder.status import Overlay, Status, evaluate, fresh_instances, horizo
 from plc.ladder.svg import render_network
 from plc.trace import decode
 
-_MISSING = object()
-
 
 class _RecordedRun:
     """The scan context of one recorded run of a network: its values, time and Modbus results."""
