@@ -23,8 +23,8 @@ from plc.instructions import LIMIT, NORM_X, OUT_RANGE, SCALE_X
 from plc.instructions.counters import LIMITS
 from plc.instructions.hsc import wrap_dint
 from plc.ladder.elements import (
-    CMP, COMPARE, IN_RANGE, MATH_OPS, NC, NO, NOT, OUT_RANGE as OutRange, SYSTEM, Box, Calc, Coil, InstanceBox,
-    LadderError, N, NCoil, P, Parallel, PCoil, R, S, Series, operand_kind, walk,
+    CMP, COMPARE, IN_RANGE, MATH_OPS, NC, NO, NOT, OUT_RANGE as OutRange, SYSTEM, UNWIRED, Box, Calc, Coil,
+    InstanceBox, LadderError, N, NCoil, P, Parallel, PCoil, R, S, Series, operand_kind, walk,
 )
 
 _PURE = {"LIMIT": LIMIT, "NORM_X": NORM_X, "SCALE_X": SCALE_X, "OUT_RANGE": OUT_RANGE, "MIN": min, "MAX": max}
@@ -239,7 +239,7 @@ class _Gen:
             self.indent -= 1
             return r
         inst = self.instance(el.name)
-        args = [r] + [self.read(el.pins[p]) if p in el.pins else _DEFAULTS[p] for p in el.inputs]
+        args = [r] + [self.read(el.pins[p]) if p in el.pins else repr(UNWIRED[p]) for p in el.inputs]
         q = self.tmp()
         self.emit(f"{q} = {inst}(s, {', '.join(args)})")
         for pin, op in el.outs.items():
@@ -305,9 +305,6 @@ def wrapper(type_name: str):
         raise LadderError(f"maths type {type_name!r}; expected one of {', '.join(LIMITS)}") from None
     span = hi - lo + 1
     return lambda v: (v - lo) % span + lo
-
-
-_DEFAULTS = {"PT": "0", "R": "False", "PV": "0", "LD": "False", "CD": "False"}
 
 
 def compile_network(net, ctx=None, bound_to=None, rebind=None):

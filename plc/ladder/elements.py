@@ -348,6 +348,8 @@ SCALE_X = _box("SCALE_X", "SCALE_X", ("MIN", "VALUE", "MAX"), ("OUT",), "EN", "E
                "SCALE_X: OUT := VALUE * (MAX - MIN) + MIN (plc.instructions.SCALE_X).")
 
 MATH_OPS = {"ADD": "+", "SUB": "-", "MUL": "*"}
+UNWIRED = {"PT": 0, "R": False, "PV": 0, "LD": False, "CD": False}
+"""What a timer's or counter's input left unwired takes (IEC: PT = T#0s, R = FALSE, PV = 0)."""
 
 
 class InstanceBox(Box):

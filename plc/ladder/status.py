@@ -22,8 +22,8 @@ from typing import Any, Callable
 from plc.instructions import LIMIT, NORM_X, OUT_RANGE as out_range, SCALE_X
 from plc.ladder.compiler import wrapper
 from plc.ladder.elements import (
-    CMP, IN_RANGE, MATH_OPS, NC, NO, NOT, OUT_RANGE, SYSTEM, Box, Calc, Coil, InstanceBox, N, NCoil, P, Parallel,
-    PCoil, R, S, Series, operand_kind, operand_text,
+    CMP, IN_RANGE, MATH_OPS, NC, NO, NOT, OUT_RANGE, SYSTEM, UNWIRED, Box, Calc, Coil, InstanceBox, N, NCoil, P,
+    Parallel, PCoil, R, S, Series, operand_kind, operand_text,
 )
 
 _CMP = {"==": lambda a, b: a == b, "<>": lambda a, b: a != b, ">": lambda a, b: a > b,
@@ -165,7 +165,7 @@ class _Eval:
             return self.note(el, rin, rin, EN=rin, **pins, **outs)
         if el.stateful:
             inst = self.instances[el.name]
-            pins = {p: self.get(el.pins[p]) if p in el.pins else _DEFAULT[p] for p in el.inputs}
+            pins = {p: self.get(el.pins[p]) if p in el.pins else UNWIRED[p] for p in el.inputs}
             q = inst(self.s, rin, *pins.values()) if self.execute else getattr(inst, el.flow_out)
             outs = {pin: getattr(inst, pin) for pin in el.outputs}
             for pin, op in el.outs.items():
@@ -201,7 +201,6 @@ class _Eval:
 
 
 _SKIP = object()
-_DEFAULT = {"PT": 0, "R": False, "PV": 0, "LD": False, "CD": False}
 
 
 def evaluate(net, ctx, instances: dict[str, Any] | None = None, statics: list | None = None,
