@@ -224,20 +224,16 @@ class _Gen:
 
     def box(self, el: Box, rlo: str) -> str:
         r = self.flow(rlo)
-        if isinstance(el, (InstanceBox, Calc)) or el.enabled_only:
-            if getattr(el, "instruction", None) == "DIV":     # ENO is FALSE for IN2 = 0
+        if el.enabled_only:
+            eno = None
+            if el.instruction == "DIV":                     # ENO is FALSE for IN2 = 0
                 eno = self.tmp()
                 self.emit(f"{eno} = False")
-                self.emit(f"if {r}:")
-                self.indent += 1
-                self.enabled_box(el, eno)
-                self.indent -= 1
-                return eno
             self.emit(f"if {r}:")
             self.indent += 1
-            self.enabled_box(el)
+            self.enabled_box(el, eno)
             self.indent -= 1
-            return r
+            return eno or r
         inst = self.instance(el.name)
         args = [r] + [self.read(el.pins[p]) if p in el.pins else repr(UNWIRED[p]) for p in el.inputs]
         q = self.tmp()

@@ -360,7 +360,6 @@ class InstanceBox(Box):
     """
 
     stateful = True
-    enabled_only = True
 
     def __init__(self, name: str, instance: Any, instruction: str, inputs: tuple[str, ...],
                  outputs: tuple[str, ...], fresh: Callable[[], Any], **wiring: Operand) -> None:
@@ -408,8 +407,6 @@ class Calc(Box):
         self.fn = fn
         self.inputs, self.outputs = tuple(inputs), tuple(outputs)
         self.instruction = name
-
-    enabled_only = True
 
 
 # -- structure -------------------------------------------------------------------------------
