@@ -76,9 +76,7 @@ class _Gen:
             box, pin = op[1:].split(".", 1)
             return f"{self.instance(box)}.{pin}"
         if kind == "indexed":
-            t = self.bind(("t", op.template), op.template, "t")
-            idx = self.read(op.index)
-            return f"s[{t}.format({idx}{' + ' + str(op.offset) if op.offset else ''})]"
+            return self.indexed(op)
         if not self.direct:
             return f"s[{op!r}]"
         buf, off, mask, unpack, _ = self.slot(op)
@@ -94,9 +92,7 @@ class _Gen:
             self.emit(f"L[{self.net.local_index(op, self.where)}] = {value}")
             return
         if kind == "indexed":
-            t = self.bind(("t", op.template), op.template, "t")
-            idx = self.read(op.index)
-            self.emit(f"s[{t}.format({idx}{' + ' + str(op.offset) if op.offset else ''})] = {value}")
+            self.emit(f"{self.indexed(op)} = {value}")
             return
         if kind != "tag":
             raise LadderError(f"{self.where}: cannot write to {op!r} (a {kind})")
@@ -122,6 +118,12 @@ class _Gen:
         self.emit(f"    {p}({b}, {off}, {v})")
         self.emit("except (_struct_error, OverflowError, TypeError):")
         self.emit(f"    s[{op!r}] = {v}")       # the context's checked write raises the RangeError
+
+    def indexed(self, op) -> str:
+        """The tag `op` points at, through the context: ``s[template.format(index + offset)]``."""
+        t = self.bind(("t", op.template), op.template, "t")
+        idx = self.read(op.index)
+        return f"s[{t}.format({idx}{' + ' + str(op.offset) if op.offset else ''})]"
 
     def _materialise(self, expr: str) -> str:
         t = self.tmp()
