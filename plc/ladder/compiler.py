@@ -71,7 +71,7 @@ class _Gen:
         if kind == "system":
             return f"s.{SYSTEM[op]}"
         if kind == "local":
-            return f"L[{self.net.local_index(op, self.where)}]"
+            return f"L[{self.net.local_index(op)}]"
         if kind == "member":
             box, pin = op[1:].split(".", 1)
             return f"{self.instance(box)}.{pin}"
@@ -89,7 +89,7 @@ class _Gen:
     def write(self, op, value: str) -> None:
         kind = operand_kind(op)
         if kind == "local":
-            self.emit(f"L[{self.net.local_index(op, self.where)}] = {value}")
+            self.emit(f"L[{self.net.local_index(op)}] = {value}")
             return
         if kind == "indexed":
             self.emit(f"{self.indexed(op)} = {value}")

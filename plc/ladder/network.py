@@ -38,9 +38,9 @@ class LadderNetwork(Network):
                     self.instances[el.name] = el.make()
                 for op in el.operands():
                     if operand_kind(op) == "local":
-                        self.local_index(op, f"network {number}, rung {k}")
+                        self.local_index(op)
 
-    def local_index(self, name: str, where: str = "") -> int:
+    def local_index(self, name: str) -> int:
         i = self._locals.get(name)
         if i is None:
             i = self._locals[name] = len(self.statics)
