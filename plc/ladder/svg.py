@@ -85,7 +85,7 @@ class _Painter:
     def wire(self, x1: float, y1: float, x2: float, y2: float, powered: bool | None) -> None:
         if x1 == x2 and y1 == y2:
             return
-        colour = UNKNOWN if powered is None else ON if powered else OFF
+        colour = _colour(powered)
         dash = ' stroke-dasharray="5 3"' if powered is False else ""
         width = 2.5 if powered else 1.5
         self.out.append(f'<line x1="{x1}" y1="{y1}" x2="{x2}" y2="{y2}" stroke="{colour}" '
@@ -97,11 +97,15 @@ class _Painter:
         self.out.append(f'<text x="{x}" y="{y}" font-size="{size}" text-anchor="{anchor}" fill="{colour}" '
                         f'font-weight="{weight}" {FONT}{c}>{html.escape(s)}</text>')
 
+    def tag(self, op):
+        """The tag table's entry for `op`, or None (no table, or not a tag of it)."""
+        return self.tags[op] if self.tags is not None and op in self.tags else None
+
     def tag_info(self, op) -> tuple[str, str, str]:
         """(name as TIA shows it, address, comment) of an operand."""
         kind = operand_kind(op)
         if kind == "tag" and not str(op).startswith("%"):
-            tag = self.tags[op] if self.tags is not None and op in self.tags else None
+            tag = self.tag(op)
             return f'"{op}"', tag.address if tag else "", (tag.description or "") if tag else ""
         if kind == "const" and getattr(op, "label", ""):
             return operand_text(op), op.label, ""          # the constant's meaning where an address would be
@@ -124,7 +128,7 @@ class _Painter:
             return False
         if op in self.forced:
             return True
-        tag = self.tags[op] if self.tags is not None and op in self.tags else None
+        tag = self.tag(op)
         return tag is not None and tag.address in self.forced
 
     def forced_mark(self, x: float, y: float) -> None:
@@ -198,7 +202,7 @@ class _Painter:
         self.wire(x, wy, cx - half, wy, pin)
         self.wire(cx + half, wy, x + lay.w, wy, pout)
         # the symbol shows whether the element passes power (TIA colours the contact by its result)
-        colour = UNKNOWN if pout is None else ON if pout else OFF
+        colour = _colour(pout)
         sw = 2.5 if pout else 1.5
         coil = isinstance(el, (Coil, S, R, PCoil, NCoil))
         if coil:
@@ -236,7 +240,7 @@ class _Painter:
         half = 24 if isinstance(el, CMP) else 36
         self.wire(x, wy, cx - half, wy, pin)
         self.wire(cx + half, wy, x + lay.w, wy, pout)
-        colour = UNKNOWN if pout is None else ON if pout else OFF
+        colour = _colour(pout)
         self.out.append(f'<rect x="{cx - half}" y="{wy - 14}" width="{2 * half}" height="28" fill="#fff" '
                         f'stroke="{colour}" stroke-width="{2 if pout else 1.2}"/>')
         vals = self.values(el)
@@ -341,6 +345,11 @@ class _Painter:
             if f is not None:
                 last = f[1]
         return pin if last is None else last
+
+
+def _colour(powered: bool | None) -> str:
+    """Green where power flows, blue where it does not, grey without a status."""
+    return UNKNOWN if powered is None else ON if powered else OFF
 
 
 def _short(s: str, n: int) -> str:
