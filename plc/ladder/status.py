@@ -16,6 +16,7 @@ box pin. It runs in one of two ways:
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -26,8 +27,7 @@ from plc.ladder.elements import (
     Parallel, PCoil, R, S, Series, operand_kind, operand_text,
 )
 
-_CMP = {"==": lambda a, b: a == b, "<>": lambda a, b: a != b, ">": lambda a, b: a > b,
-        ">=": lambda a, b: a >= b, "<": lambda a, b: a < b, "<=": lambda a, b: a <= b}
+_CMP = {"==": operator.eq, "<>": operator.ne, ">": operator.gt, ">=": operator.ge, "<": operator.lt, "<=": operator.le}
 _PURE = {"LIMIT": LIMIT, "NORM_X": NORM_X, "SCALE_X": SCALE_X}
 
 
