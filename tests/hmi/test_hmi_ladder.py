@@ -10,6 +10,7 @@ from hmi.ladder_view import ReplayLadder, deciding
 from hmi.replay import Replay
 from networks.main_job import build_session
 from networks.program import program_factory
+from plc.ladder.elements import walk
 
 
 @pytest.fixture(scope="module")
@@ -55,16 +56,11 @@ def test_the_replays_coils_agree_with_what_the_trace_recorded(demo_run):
         rec = replay.record(ri)
         for k, entry in enumerate(rec["networks"]):
             net, status, _ = lad.status((ri, k))
-            coils = [el for r in net.rungs for el in _walk(r) if type(el).__name__ == "Coil" and not el.op.startswith("#")]
+            coils = [el for r in net.rungs for el in walk(r) if type(el).__name__ == "Coil" and not el.op.startswith("#")]
             for el in coils:
                 if el.op in entry.get("w", {}):
                     last = [c for c in coils if c.op == el.op][-1]
                     assert status.flow[last.id][1] == entry["w"][el.op], (rec["scan"], entry["n"], el.op)
-
-
-def _walk(rung):
-    from plc.ladder.elements import walk
-    return walk(rung)
 
 
 def test_why_draws_the_network_that_made_the_change_and_frames_the_contacts_that_decided_it(demo_run):
