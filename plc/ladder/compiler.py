@@ -23,8 +23,8 @@ from plc.instructions import LIMIT, NORM_X, OUT_RANGE, SCALE_X
 from plc.instructions.counters import LIMITS
 from plc.instructions.hsc import wrap_dint
 from plc.ladder.elements import (
-    CMP, COMPARE, IN_RANGE, MATH_OPS, NC, NO, NOT, OUT_RANGE as OutRange, SYSTEM, Box, Calc, Coil, InstanceBox,
-    LadderError, N, NCoil, P, Parallel, PCoil, R, S, Series, operand_kind, walk,
+    CMP, COMPARE, IN_RANGE, MATH_OPS, NC, NO, NOT, OUT_RANGE as OutRange, SYSTEM, UNWIRED, Box, Calc, Coil,
+    InstanceBox, LadderError, N, NCoil, P, Parallel, PCoil, R, S, Series, operand_kind, walk,
 )
 
 _PURE = {"LIMIT": LIMIT, "NORM_X": NORM_X, "SCALE_X": SCALE_X, "OUT_RANGE": OUT_RANGE, "MIN": min, "MAX": max}
@@ -71,14 +71,12 @@ class _Gen:
         if kind == "system":
             return f"s.{SYSTEM[op]}"
         if kind == "local":
-            return f"L[{self.net.local_index(op, self.where)}]"
+            return f"L[{self.net.local_index(op)}]"
         if kind == "member":
             box, pin = op[1:].split(".", 1)
             return f"{self.instance(box)}.{pin}"
         if kind == "indexed":
-            t = self.bind(("t", op.template), op.template, "t")
-            idx = self.read(op.index)
-            return f"s[{t}.format({idx}{' + ' + str(op.offset) if op.offset else ''})]"
+            return self.indexed(op)
         if not self.direct:
             return f"s[{op!r}]"
         buf, off, mask, unpack, _ = self.slot(op)
@@ -91,12 +89,10 @@ class _Gen:
     def write(self, op, value: str) -> None:
         kind = operand_kind(op)
         if kind == "local":
-            self.emit(f"L[{self.net.local_index(op, self.where)}] = {value}")
+            self.emit(f"L[{self.net.local_index(op)}] = {value}")
             return
         if kind == "indexed":
-            t = self.bind(("t", op.template), op.template, "t")
-            idx = self.read(op.index)
-            self.emit(f"s[{t}.format({idx}{' + ' + str(op.offset) if op.offset else ''})] = {value}")
+            self.emit(f"{self.indexed(op)} = {value}")
             return
         if kind != "tag":
             raise LadderError(f"{self.where}: cannot write to {op!r} (a {kind})")
@@ -122,6 +118,12 @@ class _Gen:
         self.emit(f"    {p}({b}, {off}, {v})")
         self.emit("except (_struct_error, OverflowError, TypeError):")
         self.emit(f"    s[{op!r}] = {v}")       # the context's checked write raises the RangeError
+
+    def indexed(self, op) -> str:
+        """The tag `op` points at, through the context: ``s[template.format(index + offset)]``."""
+        t = self.bind(("t", op.template), op.template, "t")
+        idx = self.read(op.index)
+        return f"s[{t}.format({idx}{' + ' + str(op.offset) if op.offset else ''})]"
 
     def _materialise(self, expr: str) -> str:
         t = self.tmp()
@@ -224,22 +226,18 @@ class _Gen:
 
     def box(self, el: Box, rlo: str) -> str:
         r = self.flow(rlo)
-        if isinstance(el, (InstanceBox, Calc)) or el.enabled_only:
-            if getattr(el, "instruction", None) == "DIV":     # ENO is FALSE for IN2 = 0
+        if el.enabled_only:
+            eno = None
+            if el.instruction == "DIV":                     # ENO is FALSE for IN2 = 0
                 eno = self.tmp()
                 self.emit(f"{eno} = False")
-                self.emit(f"if {r}:")
-                self.indent += 1
-                self.enabled_box(el, eno)
-                self.indent -= 1
-                return eno
             self.emit(f"if {r}:")
             self.indent += 1
-            self.enabled_box(el)
+            self.enabled_box(el, eno)
             self.indent -= 1
-            return r
+            return eno or r
         inst = self.instance(el.name)
-        args = [r] + [self.read(el.pins[p]) if p in el.pins else _DEFAULTS[p] for p in el.inputs]
+        args = [r] + [self.read(el.pins[p]) if p in el.pins else repr(UNWIRED[p]) for p in el.inputs]
         q = self.tmp()
         self.emit(f"{q} = {inst}(s, {', '.join(args)})")
         for pin, op in el.outs.items():
@@ -305,9 +303,6 @@ def wrapper(type_name: str):
         raise LadderError(f"maths type {type_name!r}; expected one of {', '.join(LIMITS)}") from None
     span = hi - lo + 1
     return lambda v: (v - lo) % span + lo
-
-
-_DEFAULTS = {"PT": "0", "R": "False", "PV": "0", "LD": "False", "CD": "False"}
 
 
 def compile_network(net, ctx=None, bound_to=None, rebind=None):

@@ -348,6 +348,8 @@ SCALE_X = _box("SCALE_X", "SCALE_X", ("MIN", "VALUE", "MAX"), ("OUT",), "EN", "E
                "SCALE_X: OUT := VALUE * (MAX - MIN) + MIN (plc.instructions.SCALE_X).")
 
 MATH_OPS = {"ADD": "+", "SUB": "-", "MUL": "*"}
+UNWIRED = {"PT": 0, "R": False, "PV": 0, "LD": False, "CD": False}
+"""What a timer's or counter's input left unwired takes (IEC: PT = T#0s, R = FALSE, PV = 0)."""
 
 
 class InstanceBox(Box):
@@ -358,7 +360,6 @@ class InstanceBox(Box):
     """
 
     stateful = True
-    enabled_only = True
 
     def __init__(self, name: str, instance: Any, instruction: str, inputs: tuple[str, ...],
                  outputs: tuple[str, ...], fresh: Callable[[], Any], **wiring: Operand) -> None:
@@ -406,8 +407,6 @@ class Calc(Box):
         self.fn = fn
         self.inputs, self.outputs = tuple(inputs), tuple(outputs)
         self.instruction = name
-
-    enabled_only = True
 
 
 # -- structure -------------------------------------------------------------------------------
