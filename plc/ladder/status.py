@@ -95,7 +95,7 @@ class _Eval:
         if kind == "local":
             self.statics[self.net.local_index(op)] = value
         elif kind == "indexed":
-            self.s[op.template.format(self.get(op.index))] = value
+            self.s[op.template.format(self.get(op.index) + op.offset)] = value
         else:
             self.s[op] = value
 

@@ -410,3 +410,20 @@ def test_an_indexed_coil_with_an_offset_writes_the_tag_the_index_plus_offset_poi
 
     q = scans([Rung(MOVE(IN=2, OUT1="#i")), Rung(NO("X0"), Coil(Indexed("Y{}", "#i", 3)))], [1, 0, 1])
     assert q == [0b100000, 0, 0b100000]
+
+
+def test_the_status_walk_writes_an_indexed_coil_with_its_offset_as_the_cpu_does():
+    """The replay's interpreter (status walk with execute) and the compiled code agree on Indexed(…, offset)."""
+    from plc.ladder import MOVE, Indexed
+    from plc.ladder.status import evaluate, fresh_instances
+
+    rungs = [Rung(MOVE(IN=2, OUT1="#i")), Rung(NO("X0"), Coil(Indexed("Y{}", "#i", 3)))]
+    net = LadderNetwork(1, "oracle", rungs)
+    io = MemoryIO()
+    cpu = CPU(Program([net]), table(), io, VirtualClock(10_000_000))
+    cpu.startup()
+    instances, statics = fresh_instances(net), list(net.statics)
+    net.run = lambda s: evaluate(net, s, instances, statics, execute=True, strict=True)
+    io.inputs[0] = 1
+    cpu.scan()
+    assert cpu.memory.areas["Q"][0] == 0b100000          # Y5 = Y[2 + 3]
