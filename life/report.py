@@ -106,7 +106,7 @@ def format_report(report: dict) -> str:
               f"largest range {t['fatigue']['damper']['max_range_N']:.0f} N)",
               f"       damper energy {t['energy_damper_J'] / 1e6:.3f} MJ"]
     th = report["thermal"]
-    lines.append(f"heat: max " + ", ".join(f"{n} {v:.1f} °C" for n, v in zip(th["thermometers"], th["max_c"]))
+    lines.append("heat: max " + ", ".join(f"{n} {v:.1f} °C" for n, v in zip(th["thermometers"], th["max_c"]))
                  + f"; cooling ({th['cooling_method']}) on {th['cooling_duty'] * 100:.1f} % of the time, "
                    f"{th['cooling_switches']} switchings")
     trip = th["interlock_trip"]

@@ -9,7 +9,7 @@ then be initialised again (its own watchdog has stopped it meanwhile).
 """
 from __future__ import annotations
 
-from plc.ladder import ADD, CMP, MIN, NC, NO, R, S, Coil, Const, LadderNetwork, MOVE, Parallel, Rung
+from plc.ladder import ADD, CMP, MIN, NC, NO, R, S, Const, LadderNetwork, MOVE, Parallel, Rung
 from plc.modbus_link import NO_RESPONSE
 
 ERRORS_FOR_ALARM = 3

@@ -16,7 +16,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 from discovery.conditions import find_sidecar  # noqa: E402
 from discovery.io import read_recording  # noqa: E402

@@ -18,7 +18,7 @@ import html
 from typing import Any, Iterable
 
 from plc.ladder.elements import (
-    CMP, IN_RANGE, NC, NO, NOT, OUT_RANGE, Box, Coil, N, NCoil, P, Parallel, PCoil, R, S, Series, operand_kind,
+    CMP, IN_RANGE, NC, NOT, OUT_RANGE, Box, Coil, N, NCoil, P, Parallel, PCoil, R, S, Series, operand_kind,
     operand_text,
 )
 

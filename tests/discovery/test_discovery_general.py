@@ -11,7 +11,7 @@ import pytest
 from discovery import dyno
 from discovery.cli import main
 from discovery.discover import discover, make_problem
-from discovery.io import Recording, read_recording
+from discovery.io import read_recording
 from discovery.sparse import select
 from drive_sim.plant.config import RunConfig
 from drive_sim.plant.simulate import MeasuredInputs, simulate

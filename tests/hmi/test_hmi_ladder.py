@@ -98,7 +98,6 @@ def test_the_live_hmi_shows_a_chosen_network_read_only(make_hmi, tags):
     from hmi.plc_link import SessionLink
     from hmi.server import HmiServer, make_app
     from hmi.texts import Texts
-    from hmi.users import UserStore
 
     session = build_session("demo", actions=[], paced=True)
     link = SessionLink(session, list(session.cpu.tags))

@@ -17,7 +17,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 from networks.legacy import build_legacy_program
-from networks.legacy.equivalence import Twin, run_program, run_scenario
+from networks.legacy.equivalence import run_program, run_scenario
 from networks.program_file import TestProgram, shipped_programs
 
 

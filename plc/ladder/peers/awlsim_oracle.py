@@ -157,7 +157,7 @@ def tp_reason(oracle: "InstructionOracle", before: tuple, x: dict) -> str | None
     """Why our TP and awlsim's SFB 3 part at this step, if it is one of the two known reasons
     (docs/runtime.md): `before` is our TP's (running, start, IN) before the step."""
     running, start, was_in = before
-    tp, now, pt = oracle.tp, oracle.s.now_ns, oracle.pt[2] * 1_000_000
+    now, pt = oracle.s.now_ns, oracle.pt[2] * 1_000_000
     ended = running and now - start >= pt
     if ended and x["TP.IN"] and not was_in:
         return "a rising edge of IN in the very scan the pulse ends starts a new pulse (awlsim ignores it)"
