@@ -300,7 +300,7 @@ def test_the_live_session_runs_the_program_on_the_suspension_model(panel, users_
 
     program = tmp_path / "slow.yaml"   # one slow step: the model's speed tables build in a few seconds
     program.write_text("name: Slow test\nsteps:\n  - {speed_kmh: 12, rotations: 100}\n")
-    link = _link(_parser().parse_args(["--program", str(program)]), None)   # the command's defaults
+    link, _, _ = _link(_parser().parse_args(["--program", str(program)]), None)   # the command's defaults
     assert isinstance(link.session.plant, DrumPlant)
     config = load_hmi_config(DEFAULT_PATH, {t.name for t in link.tags})
     hmi = HmiServer(link, UserStore.load(users_file), config, tmp_path / "state")
