@@ -157,7 +157,9 @@ class ByteReader:
 
     def __init__(self, fd: int, clock: Clock, stop: threading.Event) -> None:
         self.fd, self.clock, self.stop = fd, clock, stop
-        self.chunks: queue.SimpleQueue[tuple[int, bytes] | None] = queue.SimpleQueue()
+        # queue.Queue, not SimpleQueue: CPython 3.11's SimpleQueue.get(timeout) waits for ever once a
+        # signal handler outlasts the timeout (the deadline is recomputed negative), so SIGINT hung the server
+        self.chunks: queue.Queue[tuple[int, bytes] | None] = queue.Queue()
         self.thread = threading.Thread(target=self._run, name="rtu-rx", daemon=True)
         self.thread.start()
 

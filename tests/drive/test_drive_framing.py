@@ -6,6 +6,8 @@ gap minus one character.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 from hypothesis import given, settings, strategies as st
 
 from drive_sim import rtu
@@ -146,3 +148,26 @@ def test_the_docs_timing_figure_is_drawn_from_the_assembler(tmp_path):
 
     assert figures.main([str(tmp_path)]) == 0
     assert (tmp_path / "drive_rtu_timing.png").stat().st_size > 10_000
+
+
+def test_the_reader_queue_gives_up_on_time_when_a_signal_handler_outlasts_the_timeout(tmp_path):
+    """SIGINT while the server waits for bytes: its wait must still end (the stop is then seen).
+    With CPython 3.11's SimpleQueue the wait never ended; `camdrum drive` then ignored Ctrl-C."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "wait.py"
+    script.write_text(
+        "import os, queue, signal, threading, time\n"
+        "from drive_sim.server import ByteReader\n"
+        "r, w = os.pipe()\n"
+        "reader = ByteReader(r, time.monotonic_ns, threading.Event())\n"
+        "signal.signal(signal.SIGUSR1, lambda *_: time.sleep(0.1))   # slower than the time left\n"
+        "threading.Timer(0.02, os.kill, (os.getpid(), signal.SIGUSR1)).start()\n"
+        "try:\n"
+        "    reader.chunks.get(timeout=0.05)\n"
+        "except queue.Empty:\n"
+        "    print('gave up')\n")
+    p = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=10,
+                       cwd=Path(__file__).resolve().parents[2])
+    assert p.stdout.strip() == "gave up", p.stderr
