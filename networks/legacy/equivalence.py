@@ -169,6 +169,7 @@ class Twin:
         else:
             raise ValueError(f"unknown event {event!r}")
         return True
+        return True
 
     def close(self) -> None:
         for s in self.both:
