@@ -33,7 +33,7 @@ import time
 import tty
 from pathlib import Path
 
-from drive_sim.profile import Role, load_profile
+from rig.profile import Role, load_profile
 from drive_sim.rtu import LineFormat, read_request, reply_length, write_single_request
 from drive_sim.server import sleep_until, write_paced
 from plc.bench import print_figures
@@ -73,7 +73,7 @@ def _run_case(name: str, profile: str, request: bytes, seconds: float, realtime:
     args = ["--pty", "--profile", profile, "--initial-mode", "bus", "--watchdog-ms", "0",
             "--turnaround-ms", "0", "--baud", str(LINE.baud), "--parity", LINE.parity]
     env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    proc = subprocess.Popen([sys.executable, "-m", "networks.cli", "drive", *args], cwd=REPO, env=env,
+    proc = subprocess.Popen([sys.executable, "-m", "camdrum.cli", "drive", *args], cwd=REPO, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         if realtime and not _realtime(proc.pid):

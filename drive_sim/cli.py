@@ -28,8 +28,8 @@ from drive_sim.coupling import DrivePlant
 from drive_sim.drive import Drive
 from drive_sim.faults import FaultConfig, Faults, FaultKind
 from drive_sim.inertial_load import InertialLoad
-from drive_sim.profile import load_profile
-from drive_sim.yamlconfig import ConfigError, validate_yaml
+from rig.profile import load_profile
+from rig.yamlconfig import ConfigError, validate_yaml
 from drive_sim.pty import open_pty_pair
 from drive_sim.pymodbus_engine import PtyCable, PymodbusDrive, serve
 from drive_sim.rtu import LineFormat

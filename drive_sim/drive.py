@@ -6,7 +6,7 @@ Outside bus mode every write except to the mode register is refused with the
 profile's `not_in_bus_mode` exception, which is how the real drive keeps the knob
 and the bus from fighting.
 
-Registers are reached through the profile's map (see `drive_sim.profile` for the
+Registers are reached through the profile's map (see `rig.profile` for the
 access rules); a refused access raises `ModbusError` carrying the exception code
 the slave sends back.
 """
@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from drive_sim import motor
 from drive_sim.motor import MotorRating
-from drive_sim.profile import PRESET_ROLES, BitsCommand, RegisterField, Profile, Role
+from rig.profile import PRESET_ROLES, BitsCommand, RegisterField, Profile, Role
 
 ILLEGAL_ADDRESS = 2
 

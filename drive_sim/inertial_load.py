@@ -12,7 +12,8 @@ import math
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from drive_sim.plant_api import SUPPLY_HZ_PER_DRUM_HZ, PlantState, Relays
+from rig.constants import SUPPLY_HZ_PER_DRUM_HZ
+from drive_sim.plant_api import PlantState, Relays
 
 
 class InertialLoadConfig(BaseModel):

@@ -10,13 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol
 
-SUPPLY_HZ_PER_DRUM_HZ = 16.1
-"""Drive (supply) frequency per drum revolution per second; gear stage and motor poles folded in (thesis §3.5)."""
-
-KMH_PER_DRUM_HZ = 12.0
-"""Tangential drum speed at 1 Hz drum rotation (thesis eq. 1.27)."""
-
-
 @dataclass(frozen=True)
 class Relays:
     """The PLC's cooling outputs (network 29) as the plant sees them."""

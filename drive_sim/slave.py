@@ -32,7 +32,7 @@ from pymodbus.pdu.register_message import (
 
 from drive_sim.drive import Drive, ModbusError
 from drive_sim.faults import FaultKind, Faults
-from drive_sim.profile import S7_HOLDING_BASE, S7_INPUT_BASE, Profile
+from rig.profile import S7_HOLDING_BASE, S7_INPUT_BASE, Profile
 from drive_sim.rtu import MAX_ADU_BYTES, crc_ok, with_crc
 
 ILLEGAL_FUNCTION, ILLEGAL_VALUE = 1, 3

@@ -1,7 +1,7 @@
 """The trace's figures for `camdrum bench runtime`: bytes per scan, and opening and seeking 10M scans.
 
 They need the bench program (`networks`) and the browser replay (`hmi`), so they live
-here, at the top of the package layers, and `plc.bench` imports them only when it runs.
+here, above the program, and `camdrum bench runtime` merges them into the runtime's figures.
 
 - `bytes_per_scan`: `camdrum run bench_10k`'s program with the suspension plant, traced
   to a compact trace; the frames of steady running (after the first `settle` scans)
@@ -36,7 +36,7 @@ from plc.trace_segments import FRAME_HEADER, CompactTraceReader, CompactTraceWri
 
 def bytes_per_scan(directory: Path, scans: int, settle: int) -> tuple[float, Path]:
     """Trace bench_10k for `scans` scans; bytes per scan over the frames after `settle` scans."""
-    from networks.main_job import build_session
+    from job.main_job import build_session
 
     path = directory / "bench_10k"
     session = build_session("bench_10k", plant="suspension", trace=CompactTraceWriter(path))
@@ -145,7 +145,7 @@ def plot_sizes(out: Path, scans: int = 6000, every: int = 200) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from networks.main_job import build_session
+    from job.main_job import build_session
     from plc.trace import TraceWriter
 
     with tempfile.TemporaryDirectory() as tmp:

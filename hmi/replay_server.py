@@ -146,7 +146,7 @@ def make_replay_app(replay: Replay, name: str = "trace", program=None) -> web.Ap
 def _program(profile: str):
     """The bench program's declarations, for drawing (its port goes nowhere); None for an unknown profile."""
     from networks.program import program_factory
-    from drive_sim.yamlconfig import ConfigError
+    from rig.yamlconfig import ConfigError
 
     try:
         return program_factory("demo", profile)()

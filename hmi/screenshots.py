@@ -35,7 +35,7 @@ PANEL = {"width": 800, "height": 480}
 
 def take(out: Path, seconds: float) -> list[Path]:
     from playwright.sync_api import sync_playwright
-    from networks.main_job import build_session
+    from job.main_job import build_session
 
     out.mkdir(parents=True, exist_ok=True)
     shots = []

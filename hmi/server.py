@@ -514,7 +514,7 @@ def _port(text: str) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    from networks.main_job import PLANTS
+    from job.main_job import PLANTS
 
     p = argparse.ArgumentParser(prog="camdrum hmi", description="Serve the technician's HMI in the browser.")
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default: localhost only)")
@@ -571,7 +571,7 @@ def _link(args, tags_path: str | None) -> tuple[Any, HmiConfig, Texts]:
         replay = Replay.load(args.trace)
         tags = TagTable.load(tags_path) if tags_path else replay.tag_table()
         return (TraceLink(replay, list(tags)), *_check_config(args, {t.name for t in tags}))
-    from networks.main_job import build_session
+    from job.main_job import build_session
     from networks.program import tags_path as program_tags
     from networks.program_file import load_program
 

@@ -23,7 +23,7 @@ from drive_sim.plant import quarter_car as qc
 from drive_sim.plant.config import RunConfig
 from drive_sim.plant.drum_plant import inertial_torque_nm
 from drive_sim.plant.params import initial_state, pack
-from drive_sim.plant_api import SUPPLY_HZ_PER_DRUM_HZ
+from rig.constants import SUPPLY_HZ_PER_DRUM_HZ
 from life.settings import LifeSettings
 
 TWO_PI = 2.0 * math.pi

@@ -280,7 +280,7 @@ class ActionRunner:
 
     `thermocouples` is where a faked reading goes (channel 0-3 -> raw SM 1231
     value, the I/O driver applies it); `line` is the cable to an emulated drive
-    (`networks.serial_line.SerialLine`), None with a real drive. An action the
+    (`job.serial_line.SerialLine`), None with a real drive. An action the
     bench cannot carry out is refused here, before the run starts.
     """
 

@@ -2,7 +2,7 @@
 
 In the LAD program these are the constants wired to DATA_ADDR and DATA_LEN and the
 values written for "bus mode", "run" and "stop". Here they come from the drive
-profile (drive_sim/profiles/*.yaml), so correcting the register map in YAML
+profile (rig/profiles/*.yaml), so correcting the register map in YAML
 corrects the program too.
 """
 from __future__ import annotations
@@ -10,10 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from drive_sim.profile import PRESET_ROLES, Profile, Role
+from rig.profile import PRESET_ROLES, Profile, Role
 
 if TYPE_CHECKING:
-    from drive_sim.profile import RegisterField
+    from rig.profile import RegisterField
 
 # Write kinds (tag Write_Kind): what a loaded write is, so networks 4-5 can acknowledge it.
 INIT, MANUAL, SPEED, RUN, STOP, FAULT_RESET = 1, 2, 3, 4, 5, 6

@@ -7,7 +7,7 @@ the seven presets on the velocity screen.
 """
 from __future__ import annotations
 
-from drive_sim.plant_api import KMH_PER_DRUM_HZ, SUPPLY_HZ_PER_DRUM_HZ
+from rig.constants import KMH_PER_DRUM_HZ, SUPPLY_HZ_PER_DRUM_HZ
 from plc.ladder import CMP, DIV, MAX, MUL, Const, Indexed, LadderNetwork, MOVE, Parallel, Rung
 
 HZ = Const(SUPPLY_HZ_PER_DRUM_HZ, "Hz per drum Hz (eq. 1.26)")

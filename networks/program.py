@@ -116,7 +116,7 @@ def build_program(drive: DriveMap, port: Port, test_program: TestProgram) -> Pro
 
 def program_factory(program: str | TestProgram = "demo", profile: str = "nfo-sinus"):
     """A builder of the program with no link behind its port, for `plc.replay.replay` (the trace supplies the replies)."""
-    from drive_sim.profile import load_profile
+    from rig.profile import load_profile
     from networks.program_file import load_program
 
     test_program = program if isinstance(program, TestProgram) else load_program(program)

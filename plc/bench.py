@@ -11,9 +11,10 @@ logic, a timer, an edge, a counter, word moves and compares, Real scaling), runs
 3. in real time at a 10 ms minimum cycle over 3000 cycles (30 s; ``--quick``: 300):
    cycle-start jitter, i.e. lateness against the absolute grid, p99 (target <= 1 ms),
    under SCHED_FIFO priority where the OS grants it (reported);
-4. the trace's own figures (`hmi.replay_bench`): bytes per scan of bench_10k in steady
-   running (target <= 100), and opening (<= 2 s) and seeking (<= 100 ms, the slowest
-   of 30 random seeks) in a generated trace of 10 million scans.
+4. the trace's own figures, which `camdrum bench runtime` adds from `hmi.replay_bench`
+   (it runs the bench program and the browser replay, which sit above plc): bytes per
+   scan of bench_10k in steady running (target <= 100), and opening (<= 2 s) and seeking
+   (<= 100 ms, the slowest of 30 random seeks) in a generated trace of 10 million scans.
 """
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ import os
 import statistics
 import tempfile
 import time
-from typing import Any
+from typing import Any, Callable
 
 from plc.clock import RealClock, VirtualClock, realtime_priority
 from plc.config import CPUConfig
@@ -142,14 +143,8 @@ def _p(values: list[int], q: float) -> float:
     return ordered[min(len(ordered) - 1, int(q * len(ordered)))]
 
 
-def trace_figures(quick: bool) -> dict[str, Any]:
-    # They run the bench program and the browser replay, which sit above plc: imported here only.
-    from hmi.replay_bench import measure as trace_measure
-
-    return trace_measure(quick)
-
-
-def measure(quick: bool = False) -> dict[str, Any]:
+def measure(quick: bool = False, extra: Callable[[bool], dict[str, Any]] | None = None) -> dict[str, Any]:
+    """The runtime's figures, with `extra(quick)`'s (the trace's, from a layer above) merged in."""
     scans = 2000 if quick else 10000
     with tempfile.TemporaryDirectory() as tmp:
         untraced, traced, traced_jsonl, ladder, ladder_traced = interleaved(
@@ -177,19 +172,19 @@ def measure(quick: bool = False) -> dict[str, Any]:
         "virtual_scans": scans,
         "networks": NETWORKS,
         "instructions_per_network": 10,
-        **trace_figures(quick),
+        **(extra(quick) if extra else {}),
     }
     result["targets"] = TARGETS
-    result["targets_met"] = {k: result[k] <= v for k, v in TARGETS.items()}
+    result["targets_met"] = {k: result[k] <= v for k, v in TARGETS.items() if k in result}
     return result
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str], extra: Callable[[bool], dict[str, Any]] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="camdrum bench runtime", description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--quick", action="store_true", help="shorter runs (real time: 300 cycles, 3 s)")
     args = parser.parse_args(argv)
-    print_figures(measure(args.quick), args.json)
+    print_figures(measure(args.quick, extra), args.json)
     return 0
 
 

@@ -13,7 +13,7 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from drive_sim.yamlconfig import ConfigError
+from rig.yamlconfig import ConfigError
 from plc.yamlfile import YamlDoc
 
 G = 9.81

@@ -43,7 +43,8 @@ from drive_sim.plant import quarter_car as qc
 from drive_sim.plant.config import Effects, RunConfig, load_run
 from drive_sim.plant.params import initial_state, pack
 from drive_sim.plant.simulate import DEFAULT_DT_S, simulate
-from drive_sim.plant_api import KMH_PER_DRUM_HZ, SUPPLY_HZ_PER_DRUM_HZ, PlantState, Relays
+from rig.constants import KMH_PER_DRUM_HZ, SUPPLY_HZ_PER_DRUM_HZ
+from drive_sim.plant_api import PlantState, Relays
 
 DEFAULT_RUN = Path(__file__).parent / "examples" / "quarter_car.yaml"
 DEFAULT_EFFECTS = Effects(wheel_lift={})

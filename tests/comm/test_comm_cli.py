@@ -14,7 +14,7 @@ import pytest
 import snap7
 from snap7.type import Area
 
-from networks.main_job import main as run_main
+from job.main_job import main as run_main
 from plc.comm.config import load_comm_config, parse_listen
 from plc.errors import ConfigError
 
@@ -97,7 +97,7 @@ def test_camdrum_run_serves_the_bench_program_live(tmp_path):
     """The bench's own program and tag table, over S7, while `camdrum run` drives the drum."""
     (tmp_path / "comm.yaml").write_text("s7: {put_get: true}\n")
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    proc = subprocess.Popen([sys.executable, "-m", "networks.cli", "run", "--plant", "standin", "--timeout", "8",
+    proc = subprocess.Popen([sys.executable, "-m", "camdrum.cli", "run", "--plant", "standin", "--timeout", "8",
                              "--no-trace", "--s7", "0", "--comm-config", "comm.yaml", "--comm-state", "state"],
                             cwd=tmp_path, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
     try:

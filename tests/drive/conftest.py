@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from drive_sim.drive import Drive
-from drive_sim.profile import Role, load_profile
+from rig.profile import Role, load_profile
 from drive_sim.pty import open_pty_pair
 from drive_sim.rtu import LineFormat
 from drive_sim.server import RtuServer
@@ -70,7 +70,7 @@ def drive_process(io):
 
     def start(*args: str) -> tuple[subprocess.Popen, str]:
         env = dict(os.environ, PYTHONPATH=str(repo) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-        proc = subprocess.Popen([sys.executable, "-m", "networks.cli", "drive", *args], cwd=repo, env=env,
+        proc = subprocess.Popen([sys.executable, "-m", "camdrum.cli", "drive", *args], cwd=repo, env=env,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         procs.append(proc)
         first = io.first_line(proc)

@@ -16,7 +16,7 @@ from pymodbus.client import ModbusTcpClient
 from pymodbus.framer import FramerType
 
 from drive_sim import rtu
-from drive_sim.profile import Role, load_profile
+from rig.profile import Role, load_profile
 
 pytestmark = pytest.mark.serial
 REPO = Path(__file__).resolve().parents[2]
@@ -55,9 +55,9 @@ def test_pty_path_first_then_verbose_log_and_stats(drive_process, io):
 
 def test_bad_profile_is_reported_with_file_and_line(tmp_path):
     bad = tmp_path / "drive.yaml"
-    bad.write_text((REPO / "drive_sim/profiles/nfo-sinus.yaml").read_text().replace("stride: 4", "stride: 99"))
+    bad.write_text((REPO / "rig/profiles/nfo-sinus.yaml").read_text().replace("stride: 4", "stride: 99"))
     env = dict(os.environ, PYTHONPATH=str(REPO))
-    r = subprocess.run([sys.executable, "-m", "networks.cli", "drive", "--pty", "--profile", str(bad)],
+    r = subprocess.run([sys.executable, "-m", "camdrum.cli", "drive", "--pty", "--profile", str(bad)],
                        cwd=REPO, env=env, capture_output=True, text=True, timeout=30)
     assert r.returncode == 2 and f"{bad}:11: addressing.stride" in r.stderr
 
@@ -133,7 +133,7 @@ def test_port_socket_url_connects_out_and_injects_faults():
     with socket.create_server(("127.0.0.1", 0)) as listener:
         port = listener.getsockname()[1]
         env = dict(os.environ, PYTHONPATH=str(REPO))
-        proc = subprocess.Popen([sys.executable, "-m", "networks.cli", "drive", "--port", f"socket://127.0.0.1:{port}",
+        proc = subprocess.Popen([sys.executable, "-m", "camdrum.cli", "drive", "--port", f"socket://127.0.0.1:{port}",
                                  "--fault-wrong-id", "1.0"], cwd=REPO, env=env,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         listener.settimeout(20)
@@ -151,7 +151,7 @@ def test_port_socket_url_connects_out_and_injects_faults():
 
 def test_fault_file_is_validated_with_file_line_and_field(tmp_path):
     from drive_sim.cli import _parser, fault_config
-    from drive_sim.yamlconfig import ConfigError
+    from rig.yamlconfig import ConfigError
 
     good = tmp_path / "faults.yaml"
     good.write_text("no_reply: 0.1\nlate_ms: 800\nseed: 4\n")
@@ -174,7 +174,7 @@ def test_port_opens_a_serial_device_with_pyserial():
 
     pair = open_pty_pair()
     env = dict(os.environ, PYTHONPATH=str(REPO))
-    proc = subprocess.Popen([sys.executable, "-m", "networks.cli", "drive", "--port", pair.path, "--baud", "9600",
+    proc = subprocess.Popen([sys.executable, "-m", "camdrum.cli", "drive", "--port", pair.path, "--baud", "9600",
                              "--parity", "N", "--id", "5", "--profile", "nfo-sinus"], cwd=REPO, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:

@@ -9,8 +9,9 @@ from hypothesis import given, settings, strategies as st
 from drive_sim.coupling import DrivePlant
 from drive_sim.drive import Drive
 from drive_sim.inertial_load import InertialLoad, InertialLoadConfig, gear_ratio, load_torque_motor_nm
-from drive_sim.plant_api import SUPPLY_HZ_PER_DRUM_HZ, Plant, PlantState, Relays
-from drive_sim.profile import Role
+from rig.constants import SUPPLY_HZ_PER_DRUM_HZ
+from drive_sim.plant_api import Plant, PlantState, Relays
+from rig.profile import Role
 
 S = 1_000_000_000
 

@@ -10,7 +10,7 @@ from hypothesis import given, settings, strategies as st
 
 from drive_sim import rtu
 from drive_sim.drive import Drive
-from drive_sim.profile import Role, load_profile
+from rig.profile import Role, load_profile
 from drive_sim.slave import RtuSlave
 
 NFO = load_profile("nfo-sinus")

@@ -6,7 +6,7 @@ from hypothesis import given, settings, strategies as st
 
 from drive_sim import motor
 from drive_sim.drive import Drive, ModbusError
-from drive_sim.profile import Role
+from rig.profile import Role
 
 S = 1_000_000_000
 

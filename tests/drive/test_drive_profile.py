@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from drive_sim.profile import PROFILES_DIR, Role, load_profile, parse_profile
-from drive_sim.yamlconfig import ConfigError
+from rig.profile import PROFILES_DIR, Role, load_profile, parse_profile
+from rig.yamlconfig import ConfigError
 
 NFO_TEXT = (PROFILES_DIR / "nfo-sinus.yaml").read_text()
 PROFILES = {name: load_profile(name) for name in ("nfo-sinus", "abb-style")}

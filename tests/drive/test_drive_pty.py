@@ -12,7 +12,7 @@ from pymodbus.client import ModbusSerialClient
 
 from drive_sim import rtu
 from drive_sim.faults import FaultConfig, Faults
-from drive_sim.profile import Role
+from rig.profile import Role
 
 pytestmark = pytest.mark.serial
 

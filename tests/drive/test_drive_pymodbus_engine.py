@@ -21,7 +21,7 @@ from drive_sim import rtu
 from drive_sim.coupling import DrivePlant
 from drive_sim.drive import Drive
 from drive_sim.inertial_load import InertialLoad
-from drive_sim.profile import Role
+from rig.profile import Role
 from drive_sim.pymodbus_engine import PtyCable, PymodbusDrive, serve
 
 pytestmark = pytest.mark.serial
@@ -168,7 +168,7 @@ def test_requests_feed_the_watchdog(nfo, reg):
 
 def test_camdrum_drive_engine_pymodbus_on_a_pty(reg, io):
     env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    proc = subprocess.Popen([sys.executable, "-m", "networks.cli", "drive", "--engine", "pymodbus", "--pty",
+    proc = subprocess.Popen([sys.executable, "-m", "camdrum.cli", "drive", "--engine", "pymodbus", "--pty",
                              "--initial-mode", "bus"], cwd=REPO, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -189,7 +189,7 @@ def test_camdrum_drive_engine_pymodbus_on_a_pty(reg, io):
 
 def test_paced_only_options_are_refused_with_the_pymodbus_engine():
     env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    done = subprocess.run([sys.executable, "-m", "networks.cli", "drive", "--engine", "pymodbus", "--pty",
+    done = subprocess.run([sys.executable, "-m", "camdrum.cli", "drive", "--engine", "pymodbus", "--pty",
                            "--turnaround-ms", "5"], cwd=REPO, env=env, capture_output=True, text=True, timeout=20)
     assert done.returncode == 2 and "--turnaround-ms" in done.stderr
 

@@ -66,11 +66,11 @@ def test_trace_link_plays_the_trace_read_only(tmp_path, tags, make_hmi):
 
 
 def test_hmi_refuses_bad_texts_and_settings_before_building_the_model(tmp_path, capsys, monkeypatch):
-    import networks.main_job
+    import job.main_job
 
     def not_yet(*args, **kwargs):
         raise AssertionError("the PLC session was built before the settings were checked")
-    monkeypatch.setattr(networks.main_job, "build_session", not_yet)
+    monkeypatch.setattr(job.main_job, "build_session", not_yet)
     texts = tmp_path / "texts.yaml"
     texts.write_text("ui:\n  nav.root: {sv: Start}\n")
     assert hmi_main(["--config", str(tmp_path / "u.yaml"), "--texts", str(texts)]) == 2

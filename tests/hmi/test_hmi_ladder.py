@@ -8,7 +8,7 @@ import pytest
 
 from hmi.ladder_view import ReplayLadder, deciding
 from hmi.replay import Replay
-from networks.main_job import build_session
+from job.main_job import build_session
 from networks.program import program_factory
 from plc.ladder.elements import walk
 

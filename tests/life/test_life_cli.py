@@ -11,7 +11,7 @@ from .conftest import EXAMPLES, SHORT
 
 
 def _life(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "networks.cli", "life", *map(str, args)], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "camdrum.cli", "life", *map(str, args)], capture_output=True,
                           text=True, timeout=300, cwd=cwd)
 
 
@@ -37,7 +37,7 @@ def test_life_writes_report_and_plots(tmp_path):
 
 def _life_here(capsys, *args):
     """The same command in this process (the error paths need no fresh interpreter)."""
-    from networks.cli import main
+    from camdrum.cli import main
 
     code = main(["life", *map(str, args)])
     err = capsys.readouterr().err
@@ -68,7 +68,8 @@ def test_without_a_run_file_life_loads_the_suspension_camdrum_run_drives(tmp_pat
     four times as much; `camdrum run` frees the wheel to lift, so must `camdrum life`.
     """
     from drive_sim.plant.drum_plant import DrumPlant
-    from drive_sim.plant_api import KMH_PER_DRUM_HZ, SUPPLY_HZ_PER_DRUM_HZ, Relays
+    from rig.constants import KMH_PER_DRUM_HZ, SUPPLY_HZ_PER_DRUM_HZ
+    from drive_sim.plant_api import Relays
 
     prog = tmp_path / "p.yaml"
     prog.write_text("name: p\nsteps:\n  - {speed_kmh: 12, rotations: 200}\n")
@@ -90,7 +91,7 @@ def test_without_a_run_file_life_loads_the_suspension_camdrum_run_drives(tmp_pat
 
 def test_outputs_that_cannot_be_written_are_refused_before_the_simulation(tmp_path, capsys):
     """A file where the plots folder should be, a folder given as the report: exit 2 at once, nothing simulated."""
-    from networks.cli import main
+    from camdrum.cli import main
 
     taken = tmp_path / "plots"
     taken.write_text("not a folder")

@@ -142,18 +142,18 @@ def test_evaluate_simulate_gives_the_plain_simulation_summary(tmp_path):
 
 def test_cli_bad_sweep_files_exit_2_naming_the_field(tmp_path):
     f = _sweep(tmp_path, extra="sampling: {method: lhs}\n")
-    p = subprocess.run([sys.executable, "-m", "networks.cli", "sweep", str(f)], capture_output=True, text=True,
+    p = subprocess.run([sys.executable, "-m", "camdrum.cli", "sweep", str(f)], capture_output=True, text=True,
                        timeout=120)
     assert p.returncode == 2 and "sampling" in p.stderr and "needs n" in p.stderr and "Traceback" not in p.stderr
     good = _sweep(tmp_path).read_text()
     bad = tmp_path / "bad.yaml"
     bad.write_text(good.replace("rig.damper.c_compression_Ns_per_m", "rig.damper.nonsense"))
-    p = subprocess.run([sys.executable, "-m", "networks.cli", "sweep", str(bad)], capture_output=True, text=True,
+    p = subprocess.run([sys.executable, "-m", "camdrum.cli", "sweep", str(bad)], capture_output=True, text=True,
                        timeout=120)
     assert p.returncode == 2 and "parameters.rig.damper.nonsense: names no parameter" in p.stderr
     neg = tmp_path / "neg.yaml"
     neg.write_text(good.replace("values: [600, 900]", "values: [-5]"))
-    p = subprocess.run([sys.executable, "-m", "networks.cli", "sweep", str(neg)], capture_output=True, text=True,
+    p = subprocess.run([sys.executable, "-m", "camdrum.cli", "sweep", str(neg)], capture_output=True, text=True,
                        timeout=120)
     assert p.returncode == 2 and "c_compression_Ns_per_m" in p.stderr and "Traceback" not in p.stderr
 
@@ -181,7 +181,7 @@ def test_sweep_on_a_cluster_started_as_the_docs_say(tmp_path):
         procs.append(subprocess.Popen([*dask_cli, "worker", address, "--nthreads", "1", "--no-dashboard"],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         f = _sweep(tmp_path, values=(800,))
-        p = subprocess.run([sys.executable, "-m", "networks.cli", "sweep", str(f), "--scheduler", address, "-q"],
+        p = subprocess.run([sys.executable, "-m", "camdrum.cli", "sweep", str(f), "--scheduler", address, "-q"],
                            capture_output=True, text=True, timeout=240)
         assert p.returncode == 0, p.stderr
         assert "2 computed" in p.stdout

@@ -8,7 +8,7 @@ from hypothesis import Phase, settings
 # is enough to kill a mutant, so it is not shrunk (shrinking can take minutes per mutant).
 settings.register_profile("mutmut", phases=[Phase.explicit, Phase.reuse, Phase.generate], database=None)
 
-from networks.main_job import build_session
+from job.main_job import build_session
 from networks.program_file import TestProgram
 from plc.tags import TagTable
 from networks.program import tags_path

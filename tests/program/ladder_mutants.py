@@ -140,7 +140,7 @@ def install(spec: str) -> None:
 
 
 def all_mutants(contacts: bool = False) -> list[str]:
-    from networks.main_job import build_session
+    from job.main_job import build_session
 
     sess = build_session("demo", actions=[])
     out, seen = [], set()

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import pytest
 
-from drive_sim.profile import Role, load_profile
+from rig.profile import Role, load_profile
 
 THESIS_KMH = 0.01
 """Conclusions: "Tangential speeds are found to be within roughly 1/100 km/h from the desired value"."""

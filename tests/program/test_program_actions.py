@@ -5,9 +5,9 @@ import json
 
 import pytest
 
-from drive_sim.profile import Role
+from rig.profile import Role
 from networks.actions import Action, ActionError, load_actions, parse_at
-from networks.main_job import main
+from job.main_job import main
 
 
 def fired(s, tag: str, until_s: float) -> float | None:

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from drive_sim.profile import Role
+from rig.profile import Role
 
 
 def test_initiering_puts_the_drive_in_bus_standby(h, tags):

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import pytest
 from hypothesis import event as note_event, given, settings, strategies as st
 
-from drive_sim.profile import Role
+from rig.profile import Role
 from plc.modbus_link import LineSettings
 
 

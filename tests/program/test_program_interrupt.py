@@ -47,7 +47,7 @@ def _wait_for(proc: subprocess.Popen, text: str, timeout_s: float = 60.0) -> str
 def test_an_interrupted_run_stops_the_drive_and_keeps_summary_and_trace(tmp_path, io, tags, sig):
     minimalmodbus = pytest.importorskip("minimalmodbus", reason="minimalmodbus is the independent master")
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    drive = subprocess.Popen([sys.executable, "-m", "networks.cli", "drive", "--pty", "--watchdog-ms", "0"],
+    drive = subprocess.Popen([sys.executable, "-m", "camdrum.cli", "drive", "--pty", "--watchdog-ms", "0"],
                              cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     prog = tmp_path / "long.yaml"
     prog.write_text("name: long\nsteps:\n  - {speed_kmh: 12, rotations: 1000}\n")
@@ -55,7 +55,7 @@ def test_an_interrupted_run_stops_the_drive_and_keeps_summary_and_trace(tmp_path
     try:
         port = io.first_line(drive)
         assert port.startswith("/dev/"), port
-        run = subprocess.Popen([sys.executable, "-m", "networks.cli", "run", str(prog), "--port", port,
+        run = subprocess.Popen([sys.executable, "-m", "camdrum.cli", "run", str(prog), "--port", port,
                                 "--rotations", "estimate", "--trace", str(trace), "--json", str(out)],
                                cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         try:

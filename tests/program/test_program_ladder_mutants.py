@@ -101,7 +101,7 @@ def test_edge_contacts_and_edge_coils_are_true_for_one_scan_per_edge():
 def test_every_constant_on_a_rung_says_what_it_means(tags, profile):
     """A constant on a rung carries a label (a register, a kind of write, a unit): the drawing puts it
     where a tag's address would be, and without it the technician reads a bare number."""
-    from networks.main_job import build_session
+    from job.main_job import build_session
     from plc.ladder import Const
     from plc.ladder.elements import walk
 
@@ -142,7 +142,7 @@ def test_n15_a_comm_loss_is_raised_once_not_again_on_each_further_error(tags):
 def test_every_box_of_the_program_gets_a_fresh_instance_of_its_own_kind_for_a_replay(tags):
     """The replay's program status re-runs a network's boxes on fresh instances (plc.ladder.status):
     each must be the same instruction as the live one, and not the live one itself."""
-    from networks.main_job import build_session
+    from job.main_job import build_session
     from plc.ladder.status import fresh_instances
 
     sess = build_session("demo", actions=[], tags=tags)
@@ -190,7 +190,7 @@ def test_n16_a_write_displaced_by_a_stop_gets_its_own_request_back(tags, kind, r
     """Kinds as the tag table's Write_Kind describes them: 1 init, 2 manual, 3 speed, 4 run, 5 stop,
     6 fault reset, 11-17 presets 1-7. A stop displaces a loaded write that is not on the wire yet; the
     displaced write is asked for again, as itself, except a start's speed or run, which the stop cancels."""
-    from drive_sim.profile import load_profile
+    from rig.profile import load_profile
     from networks.drive_map import DriveMap
     from networks.n16_write_commands import PRIORITY, WriteCommands
 
@@ -238,7 +238,7 @@ def test_n26_a_reading_outside_type_k_is_no_temperature_stop(tags, raw):
 
 
 def _nfo():
-    from drive_sim.profile import load_profile
+    from rig.profile import load_profile
     from networks.drive_map import DriveMap
 
     return DriveMap.from_profile(load_profile("nfo-sinus"))
@@ -285,7 +285,7 @@ def test_n28_a_reading_beyond_type_k_is_no_reason_to_cool(tags, raw):
 def test_n16_a_constant_two_word_write_fills_both_data_words():
     """A constant written to a 32-bit register (here the SINT32 current register, in mA) goes out as its
     high word then its low word: -2.5 A is -2500 mA, 16#FFFF then 16#F63C."""
-    from drive_sim.profile import Role
+    from rig.profile import Role
     from networks.drive_map import Param
     from networks.n16_write_commands import load
 

@@ -12,7 +12,7 @@ import pytest
 
 from drive_sim.drive import Drive
 from drive_sim.faults import FaultConfig, Faults
-from drive_sim.profile import Role, load_profile
+from rig.profile import Role, load_profile
 from drive_sim.slave import RtuSlave
 from plc.modbus_link import InProcessLink, LineSettings, Request, SerialLink
 
@@ -308,7 +308,7 @@ def test_a_silent_drive_stops_the_program_for_comm_loss_in_virtual_time(h, tags)
 def test_a_serial_port_that_cannot_be_opened_is_a_clear_error_at_start(capsys):
     with pytest.raises(ValueError, match="serial port '/dev/ttyNOPE9'"):
         SerialLink("/dev/ttyNOPE9")
-    from networks.main_job import main
+    from job.main_job import main
 
     assert main(["--port", "/dev/ttyNOPE9", "-q", "--no-trace"]) == 2
     err = capsys.readouterr().err

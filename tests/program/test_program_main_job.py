@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from networks.main_job import main
+from job.main_job import main
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -74,7 +74,7 @@ def test_camdrum_run_realtime_over_a_pty_pair(tmp_path):
     prog.write_text("name: short\nsteps:\n  - {speed_kmh: 45, rotations: 2}\n")
     out = tmp_path / "s.json"
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    proc = subprocess.run([sys.executable, "-m", "networks.cli", "run", str(prog), "--realtime", "-q",
+    proc = subprocess.run([sys.executable, "-m", "camdrum.cli", "run", str(prog), "--realtime", "-q",
                            "--no-trace", "--json", str(out), "--timeout", "25"],
                           cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
@@ -86,7 +86,7 @@ def test_camdrum_run_realtime_over_a_pty_pair(tmp_path):
 @pytest.mark.parametrize("fault", ["overrun", "exception"])
 def test_a_cpu_that_goes_to_stop_mid_run_is_said_in_the_summary(fault):
     """Two overruns in one cycle (S7: STOP) or a network that raises: the run ends, and the summary says so."""
-    from networks.main_job import build_session, format_summary
+    from job.main_job import build_session, format_summary
 
     session = build_session("demo", verbose=False)
     session.step()                      # the first scan compiles the ladder networks

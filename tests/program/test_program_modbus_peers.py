@@ -15,7 +15,7 @@ import time
 
 import pytest
 
-from drive_sim.profile import Role, load_profile
+from rig.profile import Role, load_profile
 from drive_sim.pty import open_pty_pair
 from plc.modbus import Modbus_Comm_Load, Modbus_Master, Port
 from plc.modbus_link import SerialLink
@@ -127,7 +127,7 @@ def test_our_master_against_modbus_tk_holding_the_nfo_map(tk_slave, scan):
 
 def test_the_program_runs_its_read_cycle_against_modbus_tk(tk_slave, tags):
     """The whole program over `--port`'s path: initialise, then the nine-parameter read cycle."""
-    from networks.main_job import build_session
+    from job.main_job import build_session
 
     path, slave = tk_slave
     session = build_session("demo", port=path, actions=[], tags=tags)

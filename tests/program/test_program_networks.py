@@ -13,7 +13,7 @@ import struct
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from drive_sim.profile import load_profile
+from rig.profile import load_profile
 from networks.drive_map import DriveMap
 from networks.n03_05_send_logic import WriteDone, WriteFailed
 from networks.n15_comm_supervision import CommSupervision
@@ -655,7 +655,7 @@ def test_n16_a_write_the_drive_has_no_register_for_is_skipped_in_the_same_scan(t
 
 
 def test_n16_two_word_values_fill_both_data_words(nfo):
-    from drive_sim.profile import Role
+    from rig.profile import Role
     from networks.drive_map import Param
 
     from networks.n16_write_commands import encoder, load

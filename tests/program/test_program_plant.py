@@ -9,9 +9,9 @@ from hypothesis import given, settings, strategies as st
 from drive_sim.coupling import DrivePlant
 from drive_sim.drive import Drive
 from drive_sim.plant_api import Relays
-from drive_sim.profile import load_profile
+from rig.profile import load_profile
 from drive_sim.standin import StandinPlant, ThermalParams, thermal_step
-from networks.plant_io import PlantIO, sm1231_raw
+from job.plant_io import PlantIO, sm1231_raw
 
 
 def test_drum_follows_the_drive_and_counts_revolutions():

@@ -22,7 +22,7 @@ REPO = Path(__file__).resolve().parents[2]
 @pytest.mark.subprocess
 def test_camdrum_run_port_drives_a_separate_drive_process(tmp_path, io):
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    drive = subprocess.Popen([sys.executable, "-m", "networks.cli", "drive", "--pty"], cwd=tmp_path, env=env,
+    drive = subprocess.Popen([sys.executable, "-m", "camdrum.cli", "drive", "--pty"], cwd=tmp_path, env=env,
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         port = io.first_line(drive)
@@ -30,7 +30,7 @@ def test_camdrum_run_port_drives_a_separate_drive_process(tmp_path, io):
         out = tmp_path / "s.json"
         prog = tmp_path / "two.yaml"
         prog.write_text("name: two\nsteps:\n  - {speed_kmh: 12, rotations: 2}\n")
-        run = subprocess.run([sys.executable, "-m", "networks.cli", "run", str(prog), "--port", port, "--timeout", "8",
+        run = subprocess.run([sys.executable, "-m", "camdrum.cli", "run", str(prog), "--port", port, "--timeout", "8",
                               "--rotations", "estimate", "--no-trace", "--json", str(out)],
                              cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
     finally:

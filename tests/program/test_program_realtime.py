@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from drive_sim.profile import Role
+from rig.profile import Role
 from networks.actions import parse_at
 
 pytestmark = [pytest.mark.serial, pytest.mark.realtime]

@@ -20,12 +20,12 @@ import pytest
 
 from drive_sim.drive import Drive
 from drive_sim.faults import Faults
-from drive_sim.profile import load_profile
+from rig.profile import load_profile
 from drive_sim.pty import open_pty_pair
 from drive_sim.server import RtuServer
 from drive_sim.slave import RtuSlave
-from networks.main_job import build_session, format_summary, main
-from networks.rotation_source import ModbusPoint, RotationSourceError, parse_modbus
+from job.main_job import build_session, format_summary, main
+from job.rotation_source import ModbusPoint, RotationSourceError, parse_modbus
 
 SUPPLY_HZ_PER_DRUM_HZ = 16.1  # eq. 1.26
 pytestmark = pytest.mark.filterwarnings("ignore:isSet:DeprecationWarning")  # modbus-tk's own
@@ -251,13 +251,13 @@ def _program():
 
 
 def test_a_counter_that_jumps_back_is_a_restarted_module_not_65000_revolutions(monkeypatch):
-    from networks.rotation_source import ModbusRotations
+    from job.rotation_source import ModbusRotations
 
     src = ModbusRotations(parse_modbus("modbus:tcp://127.0.0.1:1:1:30001"))
     readings = iter([65530, 65534, 3, 5, 1, 2])  # rolls over (+5), then the module restarts at 1
     monkeypatch.setattr(src, "_read", lambda: next(readings))
     clock = iter([0.0, 1.0, 2.0, 3.0, 3.05, 4.0])
-    monkeypatch.setattr("networks.rotation_source.time.monotonic", lambda: next(clock))
+    monkeypatch.setattr("job.rotation_source.time.monotonic", lambda: next(clock))
     for _ in range(6):
         src._poll_once()
     assert src.revolutions(0) == 4 + 5 + 2 + 1 and src.status()["counter_resets"] == 1
@@ -270,7 +270,7 @@ def test_an_unreachable_module_is_told_in_our_words_only_however_the_source_is_i
     import subprocess
     import sys
 
-    code = ("from networks.rotation_source import RotationSourceError, make_source\n"
+    code = ("from job.rotation_source import RotationSourceError, make_source\n"
             f"try: make_source('modbus:tcp://127.0.0.1:{free_port()}:1:30001', emulated=False, read_hz=float)\n"
             "except RotationSourceError as e: print(e)\n")
     repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

@@ -8,7 +8,7 @@ import pytest
 from networks.drive_map import DriveMap
 from networks.program import build_program
 from networks.program_file import ProgramFileError, load_program, parse_program, shipped_programs
-from drive_sim.profile import load_profile
+from rig.profile import load_profile
 from plc.modbus import Port
 
 SCREENS = {"root", "program", "temperature", "cooling", "velocity"}

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from hmi.replay import Replay
-from networks.main_job import main
+from job.main_job import main
 from networks.program import program_factory
 from plc.replay import replay
 from plc.trace import open_trace, read_trace
@@ -32,7 +32,7 @@ def _indexed_records(trace: Path) -> int:
 def test_a_run_killed_with_sigkill_replays_up_to_where_it_was(tmp_path, tags):
     trace = tmp_path / "trace"
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    run = subprocess.Popen([sys.executable, "-m", "networks.cli", "run", "bench_10k", "--trace", str(trace),
+    run = subprocess.Popen([sys.executable, "-m", "camdrum.cli", "run", "bench_10k", "--trace", str(trace),
                             "-q", "--timeout", "3000"], cwd=tmp_path, env=env,
                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
@@ -108,7 +108,7 @@ def test_a_disk_that_fills_ends_the_trace_not_the_run(tmp_path):
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)             # EFBIG, not a killed process
         resource.setrlimit(resource.RLIMIT_FSIZE, (60_000, 60_000))
 
-    run = subprocess.run([sys.executable, "-m", "networks.cli", "run", "--plant", "standin", "--trace", str(trace),
+    run = subprocess.run([sys.executable, "-m", "camdrum.cli", "run", "--plant", "standin", "--trace", str(trace),
                           "--json", str(out)], cwd=tmp_path, env={**os.environ, "PYTHONPATH": str(REPO)},
                          preexec_fn=small_disk, capture_output=True, text=True, timeout=120)
     assert run.returncode == 0 and "Traceback" not in run.stderr, run.stderr

@@ -12,7 +12,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from drive_sim.profile import Role
+from rig.profile import Role
 from drive_sim.rtu import with_crc
 from networks.actions import parse_at
 

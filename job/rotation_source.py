@@ -34,7 +34,7 @@ import time
 from dataclasses import dataclass
 from typing import Callable
 
-from drive_sim.plant_api import SUPPLY_HZ_PER_DRUM_HZ
+from rig.constants import SUPPLY_HZ_PER_DRUM_HZ
 
 SPEC_HELP = ("plant | estimate | none | modbus:DEVICE:ID:REGISTER "
              "(DEVICE a serial device[@baud] or tcp://host:port; REGISTER 10001.. input, "

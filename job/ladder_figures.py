@@ -1,4 +1,4 @@
-"""The networks' LAD drawings for docs/program.md: ``python -m networks.ladder_figures docs/img/ladder``.
+"""The networks' LAD drawings for docs/program.md: ``python -m job.ladder_figures docs/img/ladder``.
 
 One SVG per network (networks 6-14 are one drawing: the nine read steps differ only
 in their constants), drawn from the declarations with the nfo-sinus profile's
@@ -14,7 +14,7 @@ from plc.ladder.svg import render_network
 
 
 def write(out: Path) -> list[Path]:
-    from networks.main_job import build_session
+    from job.main_job import build_session
     from networks.program import program_factory, tags_path
     from plc.tags import TagTable
 

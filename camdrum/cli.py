@@ -11,7 +11,7 @@ import importlib
 import sys
 
 COMMANDS: dict[str, tuple[str, str]] = {
-    "run": ("networks.main_job:main", "run the bench program against the emulated (or a real) drive and plant"),
+    "run": ("job.main_job:main", "run the bench program against the emulated (or a real) drive and plant"),
     "drive": ("drive_sim.cli:main", "serve the emulated NFO Sinus drive as a Modbus RTU slave"),
     "simulate": ("drive_sim.plant.cli:main", "simulate a suspension run on the drum from a run YAML"),
     "validate": ("discovery.cli:main", "compare measured data with the simulation and find what it misses"),
@@ -23,9 +23,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 BENCHES: dict[str, str] = {
-    "runtime": "plc.bench:main",
+    "runtime": "camdrum.cli:runtime_bench",
     "drive": "drive_sim.bench:main",
-    "program": "networks.bench:main",
+    "program": "job.bench:main",
     "plant": "drive_sim.plant.bench:main",
     "discovery": "discovery.bench:main",
     "comm": "plc.comm.bench:main",
@@ -35,7 +35,7 @@ BENCHES: dict[str, str] = {
     "peers": "plc.ladder.peers.bench:main",
 }
 
-COMMANDS["bench"] = ("networks.cli:bench", "benchmarks: " + ", ".join(BENCHES))
+COMMANDS["bench"] = ("camdrum.cli:bench", "benchmarks: " + ", ".join(BENCHES))
 
 
 def _call(target: str, argv: list[str]) -> int:
@@ -49,6 +49,14 @@ def _usage() -> str:
     lines += [f"  {name:<10} {help_}" for name, (_, help_) in COMMANDS.items()]
     lines += ["", "`camdrum COMMAND --help` for a command's options."]
     return "\n".join(lines)
+
+
+def runtime_bench(argv: list[str]) -> int:
+    """`camdrum bench runtime`: the scan's figures (plc) with the trace's (hmi.replay_bench)."""
+    from hmi.replay_bench import measure as trace_figures
+    from plc.bench import main as runtime_main
+
+    return runtime_main(argv, extra=trace_figures)
 
 
 def bench(argv: list[str]) -> int:

@@ -35,9 +35,9 @@ from typing import Any, Callable
 from drive_sim.coupling import DrivePlant
 from drive_sim.drive import Drive
 from drive_sim.faults import FaultConfig, Faults
-from drive_sim.plant_api import KMH_PER_DRUM_HZ
-from drive_sim.profile import load_profile
-from drive_sim.yamlconfig import ConfigError as DriveConfigError
+from rig.constants import KMH_PER_DRUM_HZ
+from rig.profile import load_profile
+from rig.yamlconfig import ConfigError as DriveConfigError
 from drive_sim.slave import RtuSlave
 from drive_sim.standin import StandinPlant
 from plc.clock import RealClock, VirtualClock
@@ -55,11 +55,11 @@ from networks.actions import Action, ActionError, ActionRunner, load_actions, pa
 from networks.drive_map import STOP, DriveMap
 from networks.n03_05_send_logic import STATUS_DRIVE_FAULTED, WRITING
 from networks.n17_stop_request import REASONS
-from networks.plant_io import FieldIO, PlantIO
+from job.plant_io import FieldIO, PlantIO
 from networks.program import build_program, tags_path
 from networks.program_file import ProgramFileError, TestProgram, load_program
-from networks.rotation_source import PLANT_LABEL, SPEC_HELP, NoRotations, make_source
-from networks.serial_line import SerialLine
+from job.rotation_source import PLANT_LABEL, SPEC_HELP, NoRotations, make_source
+from job.serial_line import SerialLine
 
 DEFAULT_ACTIONS = ("t=0.1s:press Init_Button", "t=0.4s:press Program_Button", "t=0.7s:press Start_Button")
 PLANTS = ("standin", "suspension")
@@ -176,7 +176,7 @@ class Session:
     line: SerialLine | None = None
     """The cable to the emulated drive (scripted cuts and silences); None with a real drive."""
     rotations: Any = None
-    """The rotation source feeding HSC1 (`networks.rotation_source`); None: the plant's drum."""
+    """The rotation source feeding HSC1 (`job.rotation_source`); None: the plant's drum."""
     plant: Any = None
     drive_plant: DrivePlant | None = None
     runner: ActionRunner | None = None
@@ -358,7 +358,7 @@ def build_session(program: str | TestProgram = "demo", *, profile: str = "nfo-si
     `port` (a real drive on a serial device) implies real time and no emulated drive.
     `paced` keeps the in-process link but runs on the real clock (an HMI on the
     embedded bench); `realtime` goes over a pty pair to the drive's RTU server.
-    `rotations` names HSC1's source (`networks.rotation_source`): by default the
+    `rotations` names HSC1's source (`job.rotation_source`): by default the
     plant's drum with the emulated drive, and none with a real one.
     """
     test_program = program if isinstance(program, TestProgram) else load_program(program)

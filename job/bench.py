@@ -15,7 +15,7 @@ import json
 import os
 import time
 
-from networks.main_job import build_session, main as run_main
+from job.main_job import build_session, main as run_main
 from plc.bench import print_figures
 
 BENCH_CYCLE_MS = 50.0

@@ -8,7 +8,7 @@ thermocouples go to %IW96..%IW102 as the SM 1231 reports them: INT in 0.1 °C,
 32767 for a broken wire.
 
 `FieldIO` (a real drive on --port): no plant. HSC1 counts what a rotation
-source gives (`networks.rotation_source`), and the thermocouple inputs read 0.
+source gives (`job.rotation_source`), and the thermocouple inputs read 0.
 
 In both, `rotations` (a rotation source) replaces the plant's pulse when given,
 and `thermocouples` (channel 0-3 -> raw value) holds scripted readings that

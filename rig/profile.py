@@ -25,7 +25,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from drive_sim.yamlconfig import ConfigError, validate_yaml
+from rig.yamlconfig import ConfigError, validate_yaml
 
 PROFILES_DIR = Path(__file__).with_name("profiles")
 
@@ -254,7 +254,7 @@ def parse_profile(text: str, file: str = "<profile>") -> Profile:
 
 
 def load_profile(name_or_path: str | Path) -> Profile:
-    """A profile by name (from drive_sim/profiles/) or by path to a YAML file."""
+    """A profile by name (from rig/profiles/) or by path to a YAML file."""
     path = Path(name_or_path)
     if not path.suffix:
         path = PROFILES_DIR / f"{name_or_path}.yaml"

@@ -1,13 +1,13 @@
 """Regenerate the figure of docs/program.md: network 22's run pulse, from real runs in virtual time.
 
-    python -m networks.figures [docs/img]
+    python -m job.figures [docs/img]
 """
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
-from networks.main_job import build_session
+from job.main_job import build_session
 from networks.program_file import TestProgram
 
 SIGNALS = ("Start_Button", "Run_Pulse", "Stop_Count_Limit", "Count_Reset_Request", "Program_Active")

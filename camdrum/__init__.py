@@ -1,0 +1,1 @@
+"""The `camdrum` command line: the top layer, which imports every other package."""
