@@ -11,7 +11,7 @@ import importlib
 import sys
 
 COMMANDS: dict[str, tuple[str, str]] = {
-    "run": ("job.main_job:main", "run the bench program against the emulated (or a real) drive and plant"),
+    "run": ("job.run_cli:main", "run the bench program against the emulated (or a real) drive and plant"),
     "drive": ("drive_sim.cli:main", "serve the emulated NFO Sinus drive as a Modbus RTU slave"),
     "simulate": ("drive_sim.plant.cli:main", "simulate a suspension run on the drum from a run YAML"),
     "validate": ("discovery.cli:main", "compare measured data with the simulation and find what it misses"),

@@ -116,7 +116,7 @@ class MemoryLink:
 
 
 class SessionLink:
-    """The live soft-PLC: a `job.main_job` Session whose CPU runs in its own thread.
+    """The live soft-PLC: a `job.session` Session whose CPU runs in its own thread.
 
     Reads go to `cpu.read`, writes to `cpu.queue_write`, which the CPU applies at the
     start of its next cycle, so an HMI write never lands in the middle of the program.

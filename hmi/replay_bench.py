@@ -36,10 +36,10 @@ from plc.trace_segments import FRAME_HEADER, CompactTraceReader, CompactTraceWri
 
 def bytes_per_scan(directory: Path, scans: int, settle: int) -> tuple[float, Path]:
     """Trace bench_10k for `scans` scans; bytes per scan over the frames after `settle` scans."""
-    from job.main_job import build_session
+    from job.session import build_session
 
     path = directory / "bench_10k"
-    session = build_session("bench_10k", plant="suspension", trace=CompactTraceWriter(path))
+    session = build_session("bench_10k", trace=CompactTraceWriter(path))
     try:
         session.start()
         while session.cpu.scan_count < scans and session.cpu.mode == "RUN":
@@ -145,7 +145,7 @@ def plot_sizes(out: Path, scans: int = 6000, every: int = 200) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from job.main_job import build_session
+    from job.session import build_session
     from plc.trace import TraceWriter
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -164,7 +164,7 @@ def plot_sizes(out: Path, scans: int = 6000, every: int = 200) -> None:
                 for w in writers.values():
                     w.close()
 
-        session = build_session("bench_10k", plant="suspension", trace=Tee())
+        session = build_session("bench_10k", trace=Tee())
         session.start()
         while session.cpu.scan_count < scans:
             session.step()

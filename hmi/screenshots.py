@@ -35,7 +35,8 @@ PANEL = {"width": 800, "height": 480}
 
 def take(out: Path, seconds: float) -> list[Path]:
     from playwright.sync_api import sync_playwright
-    from job.main_job import build_session
+
+    from job.session import Wiring, build_session
 
     out.mkdir(parents=True, exist_ok=True)
     shots = []
@@ -43,7 +44,7 @@ def take(out: Path, seconds: float) -> list[Path]:
         tmp = Path(tmp)
         add_user(tmp / "users.yaml", "olle", Role.operator, "screenshot-pw")
         trace = tmp / "hmi-run.jsonl"
-        session = build_session("demo", plant="suspension", realtime=True, actions=[], trace=str(trace))
+        session = build_session("demo", wiring=Wiring.PTY, actions=[], trace=str(trace))
         link = SessionLink(session, list(session.cpu.tags))
         config = load_hmi_config(DEFAULT_PATH, {t.name for t in link.tags})
         hmi = HmiServer(link, UserStore.load(tmp / "users.yaml"), config, tmp / "state")

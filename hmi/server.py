@@ -514,7 +514,7 @@ def _port(text: str) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    from job.main_job import PLANTS
+    from job.session import PLANTS
 
     p = argparse.ArgumentParser(prog="camdrum hmi", description="Serve the technician's HMI in the browser.")
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default: localhost only)")
@@ -571,7 +571,7 @@ def _link(args, tags_path: str | None) -> tuple[Any, HmiConfig, Texts]:
         replay = Replay.load(args.trace)
         tags = TagTable.load(tags_path) if tags_path else replay.tag_table()
         return (TraceLink(replay, list(tags)), *_check_config(args, {t.name for t in tags}))
-    from job.main_job import build_session
+    from job.session import DriveOptions, Wiring, build_session
     from networks.program import tags_path as program_tags
     from networks.program_file import load_program
 
@@ -580,8 +580,9 @@ def _link(args, tags_path: str | None) -> tuple[Any, HmiConfig, Texts]:
     checked = _check_config(args, {t.name for t in tags})    # before the model's tables take their seconds
     if args.drive == "sim" and args.plant == "suspension":
         print(f"camdrum hmi: preparing the suspension model for {program.name} (its speed tables)...", flush=True)
-    session = build_session(program, plant=args.plant, realtime=True,
-                            port=None if args.drive == "sim" else args.drive, actions=[], tags=tags)
+    real = args.drive != "sim"
+    session = build_session(program, plant=args.plant, wiring=Wiring.PORT if real else Wiring.PTY,
+                            drive=DriveOptions(device=args.drive if real else None), actions=[], tags=tags)
     return (SessionLink(session, list(session.cpu.tags)), *checked)
 
 

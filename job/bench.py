@@ -15,14 +15,15 @@ import json
 import os
 import time
 
-from job.main_job import build_session, main as run_main
+from job.run_cli import main as run_main
+from job.session import build_session
 from plc.bench import print_figures
 
 BENCH_CYCLE_MS = 50.0
 
 
 def scans_per_s(seconds_plc: float = 30.0) -> dict:
-    s = build_session("demo", cycle_ms=10.0)
+    s = build_session("demo", plant="standin")
     s.start()
     t0, c0 = time.perf_counter(), time.process_time()
     s.run_for(seconds_plc)

@@ -7,7 +7,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from job.main_job import build_session
+from job.session import build_session
 from networks.program_file import TestProgram
 
 SIGNALS = ("Start_Button", "Run_Pulse", "Stop_Count_Limit", "Count_Reset_Request", "Program_Active")
@@ -42,14 +42,14 @@ def run_pulse_cases() -> dict[str, tuple]:
     """The two cases the pulse meets: a restart at the limit, and a limit reached inside the pulse."""
     program = TestProgram(name="pulse", steps=[{"speed_kmh": 45, "rotations": 6}])
     cases = {}
-    s = build_session(program, cycle_ms=10.0, actions=[])
+    s = build_session(program, plant="standin", actions=[])
     s.start()
     for tag in ("Init_Button", "Program_Button", "Start_Button"):
         _press(s, tag)
         s.run_for(0.2)
     s.run_for(10)  # complete, and stopped: the count-limit trigger stands
     cases["restart with the limit reached: the reset lands a scan later"] = _record(s, 70)
-    s = build_session(program, cycle_ms=10.0, actions=[])
+    s = build_session(program, plant="standin", actions=[])
     s.start()
     for tag in ("Init_Button", "Program_Button", "Start_Button"):
         _press(s, tag)

@@ -14,7 +14,7 @@ from plc.ladder.svg import render_network
 
 
 def write(out: Path) -> list[Path]:
-    from job.main_job import build_session
+    from job.session import build_session
     from networks.program import program_factory, tags_path
     from plc.tags import TagTable
 
@@ -29,7 +29,7 @@ def write(out: Path) -> list[Path]:
         path = out / name
         path.write_text(render_network(net, tags))
         written.append(path)
-    s = build_session("demo", actions=None)
+    s = build_session("demo", plant="standin")
     s.run_for(0.95)                       # the start was pressed at 0.7 s: network 22's pulse runs
     net = s.cpu.program.networks[21]
     path = out / "n22_status.svg"

@@ -14,7 +14,7 @@ import pytest
 import snap7
 from snap7.type import Area
 
-from job.main_job import main as run_main
+from job.run_cli import main as run_main
 from plc.comm.config import load_comm_config, parse_listen
 from plc.errors import ConfigError
 

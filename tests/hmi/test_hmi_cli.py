@@ -65,27 +65,29 @@ def test_trace_link_plays_the_trace_read_only(tmp_path, tags, make_hmi):
     asyncio.run(go())
 
 
-def test_hmi_refuses_bad_texts_and_settings_before_building_the_model(tmp_path, capsys, monkeypatch):
-    import job.main_job
+def test_hmi_refuses_bad_texts_and_settings_before_building_the_model(tmp_path, capsys):
+    """Checked before the suspension model's tables take their seconds: the HMI never gets to say it
+    is preparing the model, which it says just before building the session."""
+    def refused() -> str:
+        out, err = capsys.readouterr()
+        assert "preparing the suspension model" not in out
+        return err
 
-    def not_yet(*args, **kwargs):
-        raise AssertionError("the PLC session was built before the settings were checked")
-    monkeypatch.setattr(job.main_job, "build_session", not_yet)
     texts = tmp_path / "texts.yaml"
     texts.write_text("ui:\n  nav.root: {sv: Start}\n")
     assert hmi_main(["--config", str(tmp_path / "u.yaml"), "--texts", str(texts)]) == 2
-    err = capsys.readouterr().err
+    err = refused()
     assert f"{texts}:2:" in err and "en" in err and "Traceback" not in err
     settings = tmp_path / "hmi.yaml"
     settings.write_text(DEFAULT_HMI.read_text().replace("class: warning", "class: urgent"))
     assert hmi_main(["--config", str(tmp_path / "u.yaml"), "--hmi-config", str(settings)]) == 2
-    err = capsys.readouterr().err
+    err = refused()
     assert str(settings) in err and "class" in err and "'fault', 'warning' or 'info'" in err
     texts.write_text(DEFAULT_TEXTS.read_text().replace("Stop_Reason:", "No_Such_Tag:"))
     assert hmi_main(["--config", str(tmp_path / "u.yaml"), "--texts", str(texts)]) == 2
-    assert "No_Such_Tag" in capsys.readouterr().err
+    assert "No_Such_Tag" in refused()
     assert hmi_main(["--config", str(tmp_path / "u.yaml"), "--program", "no_such_program"]) == 2
-    assert "no_such_program" in capsys.readouterr().err
+    assert "no_such_program" in refused()
 
 
 def test_a_bad_tls_pair_names_both_files(tmp_path, capsys):

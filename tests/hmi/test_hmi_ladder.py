@@ -8,7 +8,7 @@ import pytest
 
 from hmi.ladder_view import ReplayLadder, deciding
 from hmi.replay import Replay
-from job.main_job import build_session
+from job.session import Wiring, build_session
 from networks.program import program_factory
 from plc.ladder.elements import walk
 
@@ -17,7 +17,7 @@ from plc.ladder.elements import walk
 def demo_run(tmp_path_factory):
     """A demo run, traced, with the live box state of networks 2 and 22 after every scan."""
     path = tmp_path_factory.mktemp("lad") / "demo.jsonl"
-    s = build_session("demo", actions=None, trace=path)
+    s = build_session("demo", plant="standin", trace=path)
     net2, net22 = s.cpu.program.networks[1], s.cpu.program.networks[21]
     live = {}
     while s.elapsed_s < 3:
@@ -99,7 +99,7 @@ def test_the_live_hmi_shows_a_chosen_network_read_only(make_hmi, tags):
     from hmi.server import HmiServer, make_app
     from hmi.texts import Texts
 
-    session = build_session("demo", actions=[], paced=True)
+    session = build_session("demo", plant="standin", wiring=Wiring.PACED, actions=[])
     link = SessionLink(session, list(session.cpu.tags))
     base = make_hmi()
     hmi = HmiServer(link, base.users, load_hmi_config(DEFAULT_PATH, {t.name for t in link.tags}),
@@ -132,7 +132,7 @@ def test_camdrum_replay_refuses_an_unknown_profile_before_it_serves(demo_run, tm
     from hmi.replay_server import main
 
     trace = tmp_path / "t.jsonl"
-    s = build_session("demo", actions=None, trace=trace)
+    s = build_session("demo", plant="standin", trace=trace)
     s.run_for(0.2)
     s.close()
     s.cpu.close()

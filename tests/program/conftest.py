@@ -8,7 +8,7 @@ from hypothesis import Phase, settings
 # is enough to kill a mutant, so it is not shrunk (shrinking can take minutes per mutant).
 settings.register_profile("mutmut", phases=[Phase.explicit, Phase.reuse, Phase.generate], database=None)
 
-from job.main_job import build_session
+from job.session import Timing, build_session
 from networks.program_file import TestProgram
 from plc.tags import TagTable
 from networks.program import tags_path
@@ -51,8 +51,10 @@ def program(*steps: tuple[float, int], cycles: int = 1, count_limit: int | None 
 
 
 def session(tags: TagTable, prog: TestProgram | str = "demo", actions=(), **kw):
-    """A virtual-time session with no default actions (the test scripts them), quiet, untraced."""
-    kw.setdefault("cycle_ms", 20.0)
+    """A virtual-time session on the stand-in at a 20 ms cycle, with no default actions (the test
+    scripts them), quiet, untraced; `kw` are `build_session`'s."""
+    kw.setdefault("plant", "standin")
+    kw.setdefault("timing", Timing(cycle_ms=20.0))
     return build_session(prog, actions=list(actions), tags=tags, **kw)
 
 

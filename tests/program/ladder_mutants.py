@@ -140,9 +140,9 @@ def install(spec: str) -> None:
 
 
 def all_mutants(contacts: bool = False) -> list[str]:
-    from job.main_job import build_session
+    from job.session import build_session
 
-    sess = build_session("demo", actions=[])
+    sess = build_session("demo", plant="standin", actions=[])
     out, seen = [], set()
     for net in sess.cpu.program.networks:
         if not hasattr(net, "rungs"):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import pytest
 
+from job.session import DriveOptions
 from rig.profile import Role, load_profile
 
 THESIS_KMH = 0.01
@@ -27,7 +28,7 @@ def thesis_error_kmh(speed_kmh: float, counts_per_hz: int) -> float:
 
 
 def run_all_speeds(h, tags, profile: str):
-    s = h.session(tags, h.program(*[(v, 6) for v in SPEEDS_KMH]), profile=profile, cycle_ms=20.0)
+    s = h.session(tags, h.program(*[(v, 6) for v in SPEEDS_KMH]), drive=DriveOptions(profile=profile))
     h.start_program(s)
     s.run_program(timeout_s=120)
     return s.summary()

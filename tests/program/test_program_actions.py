@@ -7,7 +7,7 @@ import pytest
 
 from rig.profile import Role
 from networks.actions import Action, ActionError, load_actions, parse_at
-from job.main_job import main
+from job.run_cli import main
 
 
 def fired(s, tag: str, until_s: float) -> float | None:

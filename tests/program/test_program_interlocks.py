@@ -15,6 +15,7 @@ import pytest
 from hypothesis import event as note_event, given, settings, strategies as st
 
 from rig.profile import Role
+from job.session import Timing
 from plc.modbus_link import LineSettings
 
 
@@ -57,7 +58,7 @@ class Wire:
 
 
 def instrumented(h, tags, prog):
-    s = h.session(tags, prog, cycle_ms=CYCLE_MS, plant_step_ms=CYCLE_MS)
+    s = h.session(tags, prog, timing=Timing(cycle_ms=CYCLE_MS, plant_step_ms=CYCLE_MS))
     profile = s.drive.profile
     cmd = profile.field(Role.command)
     wire = Wire(profile.base_address(cmd), profile.command.run_input, profile.command.stop)

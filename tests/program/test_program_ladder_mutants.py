@@ -101,11 +101,11 @@ def test_edge_contacts_and_edge_coils_are_true_for_one_scan_per_edge():
 def test_every_constant_on_a_rung_says_what_it_means(tags, profile):
     """A constant on a rung carries a label (a register, a kind of write, a unit): the drawing puts it
     where a tag's address would be, and without it the technician reads a bare number."""
-    from job.main_job import build_session
+    from job.session import DriveOptions, build_session
     from plc.ladder import Const
     from plc.ladder.elements import walk
 
-    sess = build_session("demo", profile=profile, actions=[], tags=tags)
+    sess = build_session("demo", plant="standin", drive=DriveOptions(profile=profile), actions=[], tags=tags)
     consts = [(net.number, op) for net in sess.cpu.program.networks for r in getattr(net, "rungs", [])
               for el in walk(r) for op in el.operands() if isinstance(op, Const)]
     assert len(consts) > 100          # the networks' constants were all looked at, not none
@@ -142,10 +142,10 @@ def test_n15_a_comm_loss_is_raised_once_not_again_on_each_further_error(tags):
 def test_every_box_of_the_program_gets_a_fresh_instance_of_its_own_kind_for_a_replay(tags):
     """The replay's program status re-runs a network's boxes on fresh instances (plc.ladder.status):
     each must be the same instruction as the live one, and not the live one itself."""
-    from job.main_job import build_session
+    from job.session import build_session
     from plc.ladder.status import fresh_instances
 
-    sess = build_session("demo", actions=[], tags=tags)
+    sess = build_session("demo", plant="standin", actions=[], tags=tags)
     kinds = set()
     for net in sess.cpu.program.networks:
         if not hasattr(net, "boxes"):

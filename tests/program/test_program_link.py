@@ -308,7 +308,7 @@ def test_a_silent_drive_stops_the_program_for_comm_loss_in_virtual_time(h, tags)
 def test_a_serial_port_that_cannot_be_opened_is_a_clear_error_at_start(capsys):
     with pytest.raises(ValueError, match="serial port '/dev/ttyNOPE9'"):
         SerialLink("/dev/ttyNOPE9")
-    from job.main_job import main
+    from job.run_cli import main
 
     assert main(["--port", "/dev/ttyNOPE9", "-q", "--no-trace"]) == 2
     err = capsys.readouterr().err

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from job.main_job import main
+from job.run_cli import main
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -86,9 +86,10 @@ def test_camdrum_run_realtime_over_a_pty_pair(tmp_path):
 @pytest.mark.parametrize("fault", ["overrun", "exception"])
 def test_a_cpu_that_goes_to_stop_mid_run_is_said_in_the_summary(fault):
     """Two overruns in one cycle (S7: STOP) or a network that raises: the run ends, and the summary says so."""
-    from job.main_job import build_session, format_summary
+    from job.run_cli import format_summary
+    from job.session import build_session
 
-    session = build_session("demo", verbose=False)
+    session = build_session("demo", plant="standin")
     session.step()                      # the first scan compiles the ladder networks
     net = session.cpu.program.networks[26]
     original = net.run

@@ -3,7 +3,7 @@
 modbus-tk holds the nfo-sinus register map (one block per ADI, so an access off an
 ADI's base register is refused with exception 02, as the profile says). The master is
 the project's own: `Modbus_Master` from `plc.modbus` over `SerialLink`, and then the
-whole program through `build_session(port=...)`, as `camdrum run --port` uses it.
+whole program through `build_session(wiring=Wiring.PORT, ...)`, as `camdrum run --port` uses it.
 STATUS words are the manual's literal values.
 """
 from __future__ import annotations
@@ -127,10 +127,10 @@ def test_our_master_against_modbus_tk_holding_the_nfo_map(tk_slave, scan):
 
 def test_the_program_runs_its_read_cycle_against_modbus_tk(tk_slave, tags):
     """The whole program over `--port`'s path: initialise, then the nine-parameter read cycle."""
-    from job.main_job import build_session
+    from job.session import DriveOptions, Wiring, build_session
 
     path, slave = tk_slave
-    session = build_session("demo", port=path, actions=[], tags=tags)
+    session = build_session("demo", wiring=Wiring.PORT, drive=DriveOptions(device=path), actions=[], tags=tags)
     try:
         session.start()
         session.cpu.queue_write("Init_Button", True)

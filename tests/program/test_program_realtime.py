@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from rig.profile import Role
+from job.session import Timing, Wiring
 from networks.actions import parse_at
 
 pytestmark = [pytest.mark.serial, pytest.mark.realtime]
@@ -33,7 +34,7 @@ def first_true(s, tag: str, until_s: float) -> float | None:
 def test_scripted_actions_keep_their_times_in_real_time(h, tags):
     """Issue 11 item 1: each action fires when its time since start-up has come, not all in the first scan."""
     acts = [parse_at(a, tags) for a in ("t=0.3s:press Init", "t=0.8s:press Program", "t=1.3s:press Start")]
-    s = h.session(tags, "demo", actions=acts, realtime=True, cycle_ms=10.0)
+    s = h.session(tags, "demo", actions=acts, wiring=Wiring.PTY, timing=Timing(cycle_ms=10.0))
     try:
         s.start()
         times = [first_true(s, tag, 3.0) for tag in ("Init_Button", "Program_Button", "Start_Button")]
@@ -47,7 +48,7 @@ def test_a_latched_drive_fault_is_reset_before_the_start_in_real_time(h, tags):
     """Issue 11 item 2: the drive's watchdog fault is latched; Init, Program and Start land in one scan.
     The writes go out in the program's order (mode, fault reset, speed, run), and the drive runs."""
     acts = [parse_at(a, tags) for a in ("t=0.2s:press Init", "t=0.2s:press Program", "t=0.2s:press Start")]
-    s = h.session(tags, h.program((20, 50)), actions=acts, realtime=True, cycle_ms=10.0)
+    s = h.session(tags, h.program((20, 50)), actions=acts, wiring=Wiring.PTY, timing=Timing(cycle_ms=10.0))
     profile = s.drive.profile
     s.drive.fault_code = profile.fault_codes.comm_loss
     tap = s.line.slave = WriteTap(s.line.slave)

@@ -24,7 +24,8 @@ from rig.profile import load_profile
 from drive_sim.pty import open_pty_pair
 from drive_sim.server import RtuServer
 from drive_sim.slave import RtuSlave
-from job.main_job import build_session, format_summary, main
+from job.run_cli import format_summary, main
+from job.session import DriveOptions, Wiring, build_session
 from job.rotation_source import ModbusPoint, RotationSourceError, parse_modbus
 
 SUPPLY_HZ_PER_DRUM_HZ = 16.1  # eq. 1.26
@@ -186,7 +187,7 @@ def test_port_counts_from_a_counter_register_of_a_tcp_io_module(tags):
             encoder = Encoder(drive, lock, lambda rev: unit.set_values(
                 "counter", 4, [(start + int(rev)) >> 16 & 0xFFFF, (start + int(rev)) & 0xFFFF]))
             encoder.start()
-            s = build_session(_program(), port=path, actions=None, tags=tags,
+            s = build_session(_program(), wiring=Wiring.PORT, drive=DriveOptions(device=path), actions=None, tags=tags,
                               rotations=f"modbus:tcp://127.0.0.1:{port}:3:30005/32")
             try:
                 run_until_complete(s, 30)
@@ -220,7 +221,8 @@ def test_port_counts_the_pulses_on_a_digital_input_of_an_rtu_io_module(tags, cap
         # High for the first half of each revolution.
         encoder = Encoder(drive, lock, lambda rev: unit.set_values("inputs", 5, [int(rev % 1.0 < 0.5)]))
         encoder.start()
-        s = build_session(_program(), port=path, actions=None, tags=tags, rotations=f"modbus:{plc_end}:2:10006")
+        s = build_session(_program(), wiring=Wiring.PORT, drive=DriveOptions(device=path), actions=None, tags=tags,
+                          rotations=f"modbus:{plc_end}:2:10006")
         try:
             run_until_complete(s, 30)
         finally:

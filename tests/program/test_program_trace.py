@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from hmi.replay import Replay
-from job.main_job import main
+from job.run_cli import main
 from networks.program import program_factory
 from plc.replay import replay
 from plc.trace import open_trace, read_trace

@@ -14,6 +14,7 @@ import pytest
 
 from rig.profile import Role
 from drive_sim.rtu import with_crc
+from job.session import DriveOptions, Timing
 from networks.actions import parse_at
 
 STOP_REASON_WRITE_FAILED = 6
@@ -26,7 +27,7 @@ def tapped_session(h, tags, failing: str, refuse_stops: int = 0):
 
     The drive's watchdog is off, as on a drive whose comm-loss trip is not set up, so only the
     program can stop it."""
-    s = h.session(tags, h.program((45, 3), (25, 50)), watchdog_ms=0, actions=[
+    s = h.session(tags, h.program((45, 3), (25, 50)), drive=DriveOptions(watchdog_ms=0), actions=[
         parse_at(a, tags) for a in ("t=0.1s:press Init", "t=0.4s:press Program", "t=0.7s:press Start")])
     profile = s.drive.profile
     select = profile.base_address(profile.field(Role.preset_select))
@@ -139,7 +140,7 @@ def test_a_stop_pressed_during_the_start_is_not_followed_by_the_run(h, tags, sto
     """The start's speed and run go out one after the other; a stop between them cancels the run.
     Before, the run waited behind the stop and went out after it: the drive ran, the program showed it stopped."""
     press_stop = 0.7 + stop_after_ms / 1000
-    s = h.session(tags, h.program((45, 30)), cycle_ms=10.0, actions=[
+    s = h.session(tags, h.program((45, 30)), timing=Timing(cycle_ms=10.0), actions=[
         parse_at(a, tags) for a in ("t=0.1s:press Init", "t=0.4s:press Program", "t=0.7s:press Start",
                                     f"t={press_stop:g}s:press Stop")])
     command = s.drive.profile.base_address(s.drive.profile.field(Role.command))
