@@ -579,7 +579,8 @@ def _link(args, tags_path: str | None) -> tuple[Any, HmiConfig, Texts]:
     tags = TagTable.load(tags_path or program_tags())
     checked = _check_config(args, {t.name for t in tags})    # before the model's tables take their seconds
     if args.drive == "sim" and args.plant == "suspension":
-        print(f"camdrum hmi: preparing the suspension model for {program.name} (its speed tables)...", flush=True)
+        print(f"camdrum hmi: preparing the suspension model for {program.name} (its speed tables; the first run "
+              "after an install also compiles its numba kernels, about 20 s)...", flush=True)
     real = args.drive != "sim"
     session = build_session(program, plant=args.plant, wiring=Wiring.PORT if real else Wiring.PTY,
                             drive=DriveOptions(device=args.drive if real else None), actions=[], tags=tags)

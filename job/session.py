@@ -98,17 +98,33 @@ class Timing:
     """The coupling step [ms]; None: one cycle for the stand-in, 10 ms for the suspension plant."""
 
 
-def make_plant(name: str) -> Plant:
-    """The plant behind the drive: the stand-in, or the suspension-on-drum model."""
+def make_plant(name: str, verbose: bool = False) -> Plant:
+    """The plant behind the drive: the stand-in, or the suspension-on-drum model.
+
+    The suspension model's import and its first tables take a while (numba compiles its kernels on
+    the first run after an install, then loads them from its cache); verbose, it says so on stderr.
+    """
     if name == "standin":
         return StandinPlant()
-    if name == "suspension":
-        try:
-            from drive_sim.plant.drum_plant import DrumPlant
-        except ImportError as exc:
-            raise ValueError(f"--plant suspension: the suspension plant is not available ({exc})") from None
-        return DrumPlant()
-    raise ValueError(f"--plant {name!r}: expected one of {', '.join(PLANTS)}")
+    if name != "suspension":
+        raise ValueError(f"--plant {name!r}: expected one of {', '.join(PLANTS)}")
+    _say(verbose, "building the suspension plant's tables (the first run after an install compiles "
+                  "its numba kernels: about 20 s; later runs load them from the cache)")
+    started = time.perf_counter()
+    try:
+        from drive_sim.plant.drum_plant import DrumPlant
+    except ImportError as exc:
+        raise ValueError(f"--plant suspension: the suspension plant is not available ({exc})") from None
+    plant = DrumPlant()
+    plant.compile()
+    _say(verbose, f"the suspension plant is ready ({time.perf_counter() - started:.1f} s)")
+    return plant
+
+
+def _say(verbose: bool, text: str) -> None:
+    """Progress before the CPU's clock starts (as `Session.progress` puts it, at PLC time 0)."""
+    if verbose:
+        print(f"[{0.0:9.2f} s] {text}", file=sys.stderr, flush=True)
 
 
 @dataclass
@@ -405,7 +421,7 @@ def build_session(program: str | TestProgram = "demo", *, plc_program: ProgramFa
     if wiring is not Wiring.PORT:
         emulated = Drive(prof, watchdog_ms=drive.watchdog_ms, t0_ns=t0)
         slave = RtuSlave(emulated, 1, Faults(drive.faults))
-        plant_obj = make_plant(plant) if isinstance(plant, str) else plant
+        plant_obj = make_plant(plant, verbose) if isinstance(plant, str) else plant
         if wiring.real_time and hasattr(plant_obj, "prepare"):
             plant_obj.prepare(max(s.speed_kmh for s in test_program.steps) * 1.1)
         plant_step_ms = timing.plant_step_ms

@@ -179,6 +179,15 @@ class DrumPlant:
                 if v >= MIN_DYNAMIC_KMH:
                     self._table(v)
 
+    def compile(self) -> None:
+        """Compile the kernels the tables need now, by building the lowest speed bin's table.
+
+        numba compiles them on the first run after an install (some 20 s) and loads them from its
+        cache later; done here, that wait comes before the run, where it can be announced.
+        """
+        if self.mode == "tabulated":
+            self._table(MIN_DYNAMIC_KMH)
+
     def _table(self, speed_kmh: float) -> _Table:
         key = int(round(speed_kmh / self.speed_bin_kmh))
         if key not in self._tables:

@@ -14,7 +14,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.signal import lfilter
 
 from drive_sim.plant import quarter_car as qc
 from drive_sim.plant.config import Effects, RunConfig
@@ -233,6 +232,9 @@ def simulate(run: RunConfig, duration_s: float, dt_s: float | None = None, start
     dt_out = dt_ns * every * 1e-9
     lag_zi = None
     if packed.sensor_lag_s > 0.0:
+        # Imported here: scipy.signal takes seconds to import, and few runs have a sensor lag.
+        from scipy.signal import lfilter
+
         a = math.exp(-dt_out / packed.sensor_lag_s)
         lag_b, lag_a = np.array([1.0 - a]), np.array([1.0, -a])
         u0 = rig_geometry(int(packed.p[qc.P_RIG]), packed.geo, y[qc.Y_X1], y[qc.Y_X2])[0]
