@@ -3,8 +3,8 @@
 Each case is one `camdrum run` with a JSON Lines trace: a shipped program on either plant,
 or a seeded random action script (buttons, HMI writes, thermocouple readings, wire breaks, a
 silent drive, a cut cable) on the demo. A case's fingerprint is the SHA-256 of every trace
-record as canonical JSON (keys sorted; the header's tag-file path left out) and of the summary
-(wall time and file paths left out). The cases run through the `camdrum` command beside the
+record as canonical JSON (keys sorted; the header's tag-file path left out) and the summary
+(wall time, file paths and trace size left out). The cases run through the `camdrum` command beside the
 running Python, so that one recorder serves any commit, before and after a change.
 
     python tests/program/reference_traces.py record tests/program/reference   # after a deliberate change
@@ -30,7 +30,8 @@ PROGRAM_CASES = [(p, plant, seconds) for p, seconds in
                  for plant in ("standin", "suspension")]
 RANDOM_SEEDS = range(8)
 BUTTONS = ("Start", "Stop", "Reset", "Init", "Program")
-SUMMARY_NOISE = ("wall_time_s", "path")
+SUMMARY_NOISE = ("wall_time_s", "path", "bytes")
+"""Summary keys that depend on the machine or the folder (a trace's size holds its tag file's path)."""
 
 
 def _camdrum() -> str:
@@ -106,8 +107,7 @@ def fingerprint(args: list[str], work: Path) -> dict:
                 record.pop("tags_file", None)
             records.append(hashlib.sha256(_canonical(record)).hexdigest()[:16])
     scrubbed = _scrub(json.loads(summary.read_text()))
-    return {"exit": run.returncode, "records": records,
-            "summary": hashlib.sha256(_canonical(scrubbed)).hexdigest(), "summary_json": scrubbed}
+    return {"exit": run.returncode, "records": records, "summary_json": scrubbed}
 
 
 def _path(folder: Path, name: str) -> Path:
@@ -127,9 +127,10 @@ def first_difference(expected: dict, got: dict) -> str | None:
             return f"trace record {k} differs (of {len(expected['records'])} recorded)"
     if len(expected["records"]) != len(got["records"]):
         return f"{len(got['records'])} trace records, recorded {len(expected['records'])}"
-    if expected["summary"] != got["summary"]:
-        keys = sorted(k for k in set(expected["summary_json"]) | set(got["summary_json"])
-                      if expected["summary_json"].get(k) != got["summary_json"].get(k))
+    # Scrubbed again on reading, so that noise named after a recording leaves that recording valid.
+    want, have = _scrub(expected["summary_json"]), _scrub(got["summary_json"])
+    if _canonical(want) != _canonical(have):
+        keys = sorted(k for k in set(want) | set(have) if want.get(k) != have.get(k))
         return f"summary differs in {keys}"
     return None
 
