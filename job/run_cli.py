@@ -119,11 +119,27 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def format_ending(summary: dict) -> str:
+    """What ended the run, when it was not the program's completion ("" then)."""
+    ended_by, at = summary.get("ended_by"), summary["plc_time_s"]
+    if ended_by == "timeout":
+        limit = summary.get("time_limit") or {"by": "--timeout"}
+        if limit["by"] == "--timeout":
+            return f" — ended by --timeout after {at:g} s"
+        return f" — ended by the time allowed after {at:g} s (estimated from the program; --timeout sets it)"
+    if ended_by == "cpu_stop":
+        return f" — ended by the CPU in STOP at {summary['cpu']['stopped_at_s']:.1f} s"
+    if ended_by == "interrupted":
+        stop = summary.get("interrupted") or {}
+        return f" — interrupted ({stop.get('signal', 'SIGINT')}) at {stop.get('t_s', at):.1f} s"
+    return ""
+
+
 def format_summary(summary: dict) -> str:
     source = summary["rotation_source"]
     counted = "" if source["kind"] == "plant" else f" ({source['label']})"
     lines = [f"program: {summary['program']}",
-             (f"completed: {'yes' if summary['completed'] else 'no'}; "
+             (f"completed: {'yes' if summary['completed'] else 'no'}{format_ending(summary)}; "
               f"rotations {summary['rotations']} of {summary['count_limit']}{counted}; "
               f"{summary['plc_time_s']:.1f} s PLC time, {summary['scans']} scans"),
              "", f"{'step':>4} {'pass':>4} {'wanted km/h':>12} {'reached km/h':>13} {'error':>8} {'rotations':>10}"]
@@ -281,9 +297,11 @@ def main(argv: list[str]) -> int:
                 "drive_stop": "not waited for (interrupted twice)"}
         session.progress("interrupted again: leaving without waiting for the drive")
         cut_short = True                # mid-scan, maybe mid-record: the trace is left as a crash leaves it
+        session.ended_by = "interrupted"
     finally:
         session.close()
     summary = session.summary()
+    summary["time_limit"] = {"s": round(timeout, 3), "by": "--timeout" if args.timeout else "estimate"}
     summary["wall_time_s"] = round(time.perf_counter() - wall0, 3)
     if stop is not None:
         summary["interrupted"] = stop
@@ -293,7 +311,9 @@ def main(argv: list[str]) -> int:
         summary["trace"] = trace.kept()
     print(format_summary(summary))
     if args.json:
-        Path(args.json).write_text(json.dumps(summary, indent=2))
+        out = Path(args.json)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(summary, indent=2))
     if stop is not None:
         return 128 + signal.Signals[stop["signal"]].value
     return 0 if summary["completed"] else 1

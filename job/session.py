@@ -49,6 +49,8 @@ STOP_WAIT_S = 5.0
 then the stop write with Modbus_Master's RESP_TO of 1 s and 2 retries."""
 REFUSALS = range(0x8381, 0x8385)
 """Modbus_Master STATUS for an exception reply (01, 02, 03, 04 and above): asking again will not help."""
+ENDINGS = ("completed", "timeout", "cpu_stop", "interrupted")
+"""What ended `Session.run_program` (the summary's `ended_by`)."""
 
 ProgramFactory = Callable[[DriveMap, Port, TestProgram], Program]
 """Builds the PLC program the CPU runs from the drive's register map, the Modbus port and the test program."""
@@ -234,6 +236,8 @@ class Session:
     _closers: list = field(default_factory=list)
     _last_progress: float = 0.0
     cpu_stop_s: float | None = None     # PLC time at which the CPU went to STOP by itself
+    ended_by: str | None = None
+    """What ended `run_program` (one of `ENDINGS`); None before it has run."""
 
     @property
     def elapsed_s(self) -> float:
@@ -285,17 +289,23 @@ class Session:
 
     def run_program(self, timeout_s: float, interrupted: Callable[[], bool] | None = None) -> bool:
         """Run until the program completes and the drum has stopped, `timeout_s` of PLC time has
-        passed, or `interrupted()` says so (asked between scans, so no scan is cut short)."""
+        passed, the CPU goes to STOP, or `interrupted()` says so (asked between scans, so no scan is
+        cut short); `ended_by` says which."""
         self.start()
         end = self.cpu.now_ns + round(timeout_s * 1e9)
         report_every = 10.0
         counted = "~" if self.rotations is not None and self.rotations.estimate else ""
-        while self.cpu.now_ns < end and self.cpu.mode == "RUN" and not (interrupted and interrupted()):
+        self.ended_by = "timeout"
+        while self.cpu.now_ns < end and self.cpu.mode == "RUN":
+            if interrupted and interrupted():
+                self.ended_by = "interrupted"
+                break
             try:
                 self.step()
             except ProgramError:        # the CPU is in STOP now; the summary says why
                 break
             if self.completed and self._stopped() and not self.cpu.read("Program_Active"):
+                self.ended_by = "completed"
                 break
             now_s = self.elapsed_s
             if now_s - self._last_progress >= report_every:
@@ -308,6 +318,7 @@ class Session:
                               f"{self.cpu.read('Time_Remaining_s'):.0f} s to go"
                               + (f"; rotation source: {problem}" if problem else ""))
         if self.cpu.mode == "STOP":
+            self.ended_by = "cpu_stop"
             self.cpu_stop_s = round(self.elapsed_s, 3)
             self.progress(f"CPU in STOP: {self.cpu.stop_reason}")
         return self.completed
@@ -347,6 +358,7 @@ class Session:
         return {
             "program": self.program.name,
             "completed": self.completed,
+            "ended_by": self.ended_by,
             "rotations": int(cpu.read("Rotations_Since_Reset")),
             "count_limit": int(cpu.read("Count_Limit")),
             "plc_time_s": round(self.elapsed_s, 3),

@@ -32,6 +32,9 @@ RANDOM_SEEDS = range(8)
 BUTTONS = ("Start", "Stop", "Reset", "Init", "Program")
 SUMMARY_NOISE = ("wall_time_s", "path", "bytes")
 """Summary keys that depend on the machine or the folder (a trace's size holds its tag file's path)."""
+SUMMARY_ADDED = ("ended_by", "time_limit")
+"""Summary keys added after the recording (what ended the run, and its time limit): said in addition to
+what the recorded summary holds, they change no behaviour, so the comparison leaves them out."""
 
 
 def _camdrum() -> str:
@@ -80,7 +83,7 @@ def _canonical(value) -> bytes:
 
 def _scrub(summary):
     if isinstance(summary, dict):
-        return {k: _scrub(v) for k, v in summary.items() if k not in SUMMARY_NOISE}
+        return {k: _scrub(v) for k, v in summary.items() if k not in SUMMARY_NOISE + SUMMARY_ADDED}
     if isinstance(summary, list):
         return [_scrub(v) for v in summary]
     return summary

@@ -71,7 +71,8 @@ def test_an_interrupted_run_stops_the_drive_and_keeps_summary_and_trace(tmp_path
         assert "Traceback" not in err and f"interrupted ({sig.name}): stopping the drive" in err
         summary = json.loads(out.read_text())
         assert summary["interrupted"]["drive_stop"] == "acknowledged", summary["interrupted"]
-        assert summary["interrupted"]["signal"] == sig.name
+        assert summary["interrupted"]["signal"] == sig.name and summary["ended_by"] == "interrupted"
+        assert f"completed: no — interrupted ({sig.name}) at " in stdout.decode()
         assert [s["reason"] for s in summary["stops"]] == ["stop button"]
         assert "the stop to the drive: acknowledged" in stdout.decode() and "modbus:" in stdout.decode()
 

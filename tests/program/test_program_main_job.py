@@ -51,6 +51,20 @@ def test_scripted_actions_from_the_command_line(tmp_path):
     summary = json.loads(out.read_text())
     assert code == 1 and summary["completed"] is False
     assert summary["stops"][0]["reason"] == "stop button"
+    assert summary["ended_by"] == "timeout" and summary["time_limit"] == {"s": 20.0, "by": "--timeout"}
+
+
+def test_the_summary_says_what_ended_the_run(tmp_path, capsys):
+    """Issue 27 item 4: a run cut short by --timeout says so; a completed one says nothing more."""
+    out = tmp_path / "camdrum-out" / "s.json"              # a folder that is not there yet is made
+    assert main(["--json", str(out), "-q", "--no-trace", "--plant", "standin", "--timeout", "5"]) == 1
+    summary = json.loads(out.read_text())
+    assert summary["ended_by"] == "timeout" and summary["plc_time_s"] == 5.0
+    assert "completed: no — ended by --timeout after 5 s; rotations " in capsys.readouterr().out
+    assert main(["--json", str(out), "-q", "--no-trace", "--plant", "standin"]) == 0
+    summary = json.loads(out.read_text())
+    assert summary["ended_by"] == "completed" and summary["time_limit"]["by"] == "estimate"
+    assert "completed: yes; rotations " in capsys.readouterr().out
 
 
 def test_actions_file_and_bad_input_name_the_place(tmp_path, capsys):
@@ -113,5 +127,7 @@ def test_a_cpu_that_goes_to_stop_mid_run_is_said_in_the_summary(fault):
     expected = "maximum cycle time 150 ms exceeded twice" if fault == "overrun" else "division by zero"
     assert expected in summary["cpu"]["stop_reason"]
     text = format_summary(summary)
+    assert summary["ended_by"] == "cpu_stop"
+    assert f"completed: no — ended by the CPU in STOP at {summary['cpu']['stopped_at_s']:.1f} s; " in text
     assert f"CPU in STOP at {summary['cpu']['stopped_at_s']:.1f} s: " in text and expected in text
     assert "CHECK THAT THE DRUM HAS STOPPED" in text
