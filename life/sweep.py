@@ -110,7 +110,8 @@ class SweepSpec(BaseModel):
     duration_s: float = Field(default=2.0, gt=0)
     sampling: Sampling = Field(default_factory=Sampling)
     parameters: dict[str, Parameter] = Field(default_factory=dict)
-    out: str = "sweep.parquet"
+    out: str | None = None
+    """The Parquet file, relative to the sweep file; None: camdrum-out/<sweep file's name>.parquet."""
 
     @model_validator(mode="after")
     def _check(self) -> "SweepSpec":
@@ -426,7 +427,7 @@ def main(argv: list[str]) -> int:
     p.add_argument("sweep", type=Path, help="sweep file (YAML)")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:8786", help="use this Dask cluster, unchanged")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="local worker processes (default: cores)")
-    p.add_argument("--out", type=Path, default=None, help="Parquet file (default: the sweep file's out:)")
+    p.add_argument("--out", type=Path, default=None, help="Parquet file (default: the sweep file's out:, or camdrum-out/SWEEP.parquet)")
     p.add_argument("--dry-run", action="store_true", help="list the configurations and stop")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
@@ -439,7 +440,8 @@ def main(argv: list[str]) -> int:
     except ConfigError as exc:
         print(f"camdrum sweep: {exc}", file=sys.stderr)
         return 2
-    out = args.out or (args.sweep.parent / spec.out)
+    out = args.out or (args.sweep.parent / spec.out if spec.out
+                       else Path("camdrum-out") / f"{args.sweep.stem}.parquet")
     if (problem := _check_out(out)) is not None:
         print(f"camdrum sweep: {problem}", file=sys.stderr)
         return 2

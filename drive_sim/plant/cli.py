@@ -65,7 +65,7 @@ def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="camdrum simulate", description=__doc__)
     ap.add_argument("run", type=Path, help="run file (YAML, SPEC §6)")
     ap.add_argument("--duration", type=float, default=3.0, help="simulated time [s] (default 3)")
-    ap.add_argument("--out", type=Path, default=None, help="output directory (default ./sim_<run name>)")
+    ap.add_argument("--out", type=Path, default=None, help="output directory (default camdrum-out/sim_<run name>)")
     ap.add_argument("--dt", type=float, default=None, help="integrator step [s] (default 1e-4)")
     ap.add_argument("--rate", type=float, default=None,
                     help="recorded rate [Hz] (default: the run's sensor rate; 0 = every step)")
@@ -78,7 +78,7 @@ def main(argv: list[str]) -> int:
     try:
         run = load_run(args.run)
         effects = json.loads(args.effects) if args.effects else None
-        out_dir = args.out or Path(f"sim_{args.run.stem}")
+        out_dir = args.out or Path("camdrum-out") / f"sim_{args.run.stem}"
         out_dir.mkdir(parents=True, exist_ok=True)
         rate = run.sensor.rate_hz if args.rate is None else (args.rate or None)
         csv_path = out_dir / f"{args.run.stem}.csv"

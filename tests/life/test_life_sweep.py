@@ -236,3 +236,16 @@ def test_a_results_path_that_cannot_be_written_is_refused_before_any_worker_star
     assert "cannot write the results there" in capsys.readouterr().err
     assert sweep.main([str(f), "--scheduler", "nonsense"]) == 2
     assert "not a scheduler address" in capsys.readouterr().err
+
+
+def test_without_out_the_results_go_under_camdrum_out(tmp_path, monkeypatch, capsys):
+    """Issue 27 item 6: a sweep file without `out:` writes camdrum-out/FILE.parquet in the working folder."""
+    from life import sweep
+
+    f = _sweep(tmp_path)
+    f.write_text(f.read_text().replace("out: res.parquet\n", ""))
+    work = tmp_path / "work"
+    (work / "camdrum-out" / "sweep.parquet").mkdir(parents=True)    # in the way, so the refusal names the path
+    monkeypatch.chdir(work)
+    assert sweep.main([str(f), "--dry-run"]) == 2
+    assert "camdrum-out/sweep.parquet: is a folder" in capsys.readouterr().err

@@ -19,6 +19,14 @@ def test_simulate_writes_series_plots_and_summary(tmp_path, capsys):
     assert len(rows) == 1 + 300  # 0.6 s at the run's 500 Hz sensor rate
 
 
+def test_simulate_writes_under_camdrum_out_by_default(tmp_path, monkeypatch):
+    """Issue 27 item 6: nothing lands in the working folder itself."""
+    monkeypatch.chdir(tmp_path)
+    assert cli.main([str(EXAMPLES / "quarter_car.yaml"), "--duration", "0.1", "--no-plots"]) == 0
+    assert (tmp_path / "camdrum-out" / "sim_quarter_car" / "quarter_car.csv").stat().st_size > 0
+    assert [p.name for p in tmp_path.iterdir()] == ["camdrum-out"]
+
+
 def test_simulate_reports_a_bad_run_file(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text((EXAMPLES / "quarter_car.yaml").read_text().replace("m1_kg: 15.0", "m1_kg: -15.0"))
