@@ -100,11 +100,13 @@ class Timing:
     """The coupling step [ms]; None: one cycle for the stand-in, 10 ms for the suspension plant."""
 
 
-def make_plant(name: str, verbose: bool = False) -> Plant:
-    """The plant behind the drive: the stand-in, or the suspension-on-drum model.
+def make_plant(name: str, top_kmh: float | None = None, verbose: bool = False) -> Plant:
+    """The plant behind the drive: the stand-in, or the suspension-on-drum model with its speed
+    tables built up to `top_kmh` (for real time, where a table built on first use would stall the
+    scan that needs it), or with only its kernels compiled.
 
-    The suspension model's import and its first tables take a while (numba compiles its kernels on
-    the first run after an install, then loads them from its cache); verbose, it says so on stderr.
+    The suspension model's import and its tables take a while (numba compiles its kernels on the
+    first run after an install, then loads them from its cache); verbose, it says so on stderr.
     """
     if name == "standin":
         return StandinPlant()
@@ -118,7 +120,10 @@ def make_plant(name: str, verbose: bool = False) -> Plant:
     except ImportError as exc:
         raise ValueError(f"--plant suspension: the suspension plant is not available ({exc})") from None
     plant = DrumPlant()
-    plant.compile()
+    if top_kmh is None:
+        plant.compile()
+    else:
+        plant.prepare(top_kmh)
     _say(verbose, f"the suspension plant is ready ({time.perf_counter() - started:.1f} s)")
     return plant
 
@@ -217,17 +222,17 @@ class Session:
     program: TestProgram
     port: Port
     io: Any
+    master: Modbus_Master
+    """The program's Modbus_Master on `port`: the summary counts its requests and their endings."""
     drive: Drive | None = None
     slave: RtuSlave | None = None
     line: SerialLine | None = None
     """The cable to the emulated drive (scripted cuts and silences); None with a real drive."""
     rotations: Any = None
     """The rotation source feeding HSC1 (`job.rotation_source`); None: the plant's drum."""
-    plant: Any = None
+    plant: Plant | None = None
     drive_plant: DrivePlant | None = None
     runner: ActionRunner | None = None
-    master: Modbus_Master | None = None
-    """The program's Modbus_Master on `port`: the summary counts its requests and their endings."""
     observer: Observer = field(default_factory=Observer)
     verbose: bool = True
     wiring: Wiring = Wiring.EMBEDDED
@@ -433,9 +438,13 @@ def build_session(program: str | TestProgram = "demo", *, plc_program: ProgramFa
     if wiring is not Wiring.PORT:
         emulated = Drive(prof, watchdog_ms=drive.watchdog_ms, t0_ns=t0)
         slave = RtuSlave(emulated, 1, Faults(drive.faults))
-        plant_obj = make_plant(plant, verbose) if isinstance(plant, str) else plant
-        if wiring.real_time and hasattr(plant_obj, "prepare"):
-            plant_obj.prepare(max(s.speed_kmh for s in test_program.steps) * 1.1)
+        top_kmh = max(s.speed_kmh for s in test_program.steps) * 1.1 if wiring.real_time else None
+        if isinstance(plant, str):
+            plant_obj = make_plant(plant, top_kmh, verbose)
+        else:
+            plant_obj = plant
+            if top_kmh is not None and hasattr(plant_obj, "prepare"):
+                plant_obj.prepare(top_kmh)
         plant_step_ms = timing.plant_step_ms
         if plant_step_ms is None:
             # The stand-in is exact over any step with a linear ramp: one step per cycle.
