@@ -34,9 +34,10 @@ import tty
 from pathlib import Path
 
 from drive_sim.profile import Role, load_profile
-from drive_sim.rtu import LineFormat, read_request, reply_length, write_single_request
-from drive_sim.server import sleep_until, write_paced
+from drive_sim.rtu import read_request, write_single_request
+from drive_sim.server import write_paced
 from plc.bench import print_figures
+from plc.rtu_line import LineFormat, reply_length, sleep_until
 
 REPO = Path(__file__).resolve().parents[1]
 LINE = LineFormat(9600, "N", 1)
@@ -81,7 +82,7 @@ def _run_case(name: str, profile: str, request: bytes, seconds: float, realtime:
         path = proc.stdout.readline().strip()
         fd = os.open(path, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
         tty.setraw(fd)
-        n_reply = reply_length(request)
+        n_reply = reply_length(request[1], int.from_bytes(request[4:6], "big"))
         clock = time.monotonic_ns
         done = failed = 0
         cycles: list[int] = []

@@ -32,9 +32,9 @@ from drive_sim.profile import load_profile
 from drive_sim.yamlconfig import ConfigError, validate_yaml
 from drive_sim.pty import open_pty_pair
 from drive_sim.pymodbus_engine import PtyCable, PymodbusDrive, serve
-from drive_sim.rtu import LineFormat
 from drive_sim.server import RtuServer
 from drive_sim.slave import RtuSlave
+from plc.rtu_line import LineFormat
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -150,8 +150,7 @@ def main(argv: list[str]) -> int:
             else:
                 import serial  # pyserial sets baud and character format on a real port
 
-                ser = opened.enter_context(serial.Serial(args.port, args.baud, parity=args.parity,
-                                                         stopbits=args.stopbits, bytesize=8, timeout=0))
+                ser = opened.enter_context(serial.Serial(args.port, **line.serial_kwargs(), timeout=0))
                 os.set_blocking(ser.fileno(), False)
                 fd = ser.fileno()
         except (OSError, ValueError) as exc:

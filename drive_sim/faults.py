@@ -15,7 +15,8 @@ from enum import Enum
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from drive_sim.rtu import with_crc
+from plc.modbus_pdu import encode_exception
+from plc.rtu_line import with_crc
 
 
 class FaultKind(str, Enum):
@@ -77,7 +78,7 @@ class Faults:
 
     def exception_pdu(self, function: int) -> bytes:
         self.counts[FaultKind.exception_reply.value] += 1
-        return bytes([function | 0x80, self.config.exception_code])
+        return encode_exception(function, self.config.exception_code)
 
     def damage(self, kind: FaultKind, frame: bytes) -> tuple[bytes | None, int]:
         """Apply a wire-side fault to a finished reply: (frame or None, extra delay [ns])."""

@@ -7,8 +7,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from drive_sim.rtu import LineFormat, read_request
+from drive_sim.rtu import read_request
 from drive_sim.server import FrameAssembler
+from plc.rtu_line import LineFormat
 
 LINE = LineFormat(9600)
 MS = 1e6

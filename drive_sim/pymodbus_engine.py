@@ -1,5 +1,9 @@
 """The drive on pymodbus 3.16's own server and datastore (opt-in: `camdrum drive --engine pymodbus`).
 
+Only pymodbus's documented public API is used: `ModbusSerialServer` with its
+`trace_pdu` / `trace_packet` hooks, the `SimDevice` / `SimData` datastore with
+its `action` hook, `ExcCodes`, and the public fields of the PDUs the hooks get.
+
 The same `Drive` as the default engine, reached through pymodbus's datastore:
 one `SimDevice` (3.16's datastore; `ModbusDeviceContext` and the data blocks are
 deprecated shims that convert to it) with a single register block over the whole
@@ -33,8 +37,8 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import Callable
 
+from pymodbus import FramerType
 from pymodbus.constants import ExcCodes
-from pymodbus.framer import FramerType
 from pymodbus.pdu import ModbusPDU
 from pymodbus.server import ModbusSerialServer
 from pymodbus.simulator import DataType, SimData, SimDevice
@@ -42,9 +46,10 @@ from pymodbus.simulator import DataType, SimData, SimDevice
 from drive_sim.coupling import DrivePlant
 from drive_sim.drive import Drive, ModbusError
 from drive_sim.pty import PtyPair, open_pty_pair
-from drive_sim.rtu import LineFormat, with_crc
-from drive_sim.server import Clock, ModelTicker, write_all
+from drive_sim.server import ModelTicker, write_all
 from drive_sim.slave import BROADCAST, describe
+from plc import modbus_pdu
+from plc.rtu_line import Clock, LineFormat, with_crc
 
 log = logging.getLogger("drive_sim.pymodbus_engine")
 
@@ -52,9 +57,20 @@ ADDRESS_SPACE = 0x10000
 """Registers the device block covers: all of them, so the Drive's rules decide every access."""
 
 
-def _frame(pdu: ModbusPDU) -> bytes:
-    """The RTU frame of a decoded pymodbus PDU (for the log)."""
-    return with_crc(bytes([pdu.dev_id, pdu.function_code]) + pdu.encode())
+def _request_frame(pdu: ModbusPDU) -> bytes | None:
+    """The RTU frame of a request pymodbus has decoded, rebuilt from its public fields (for the log).
+
+    pymodbus hands the request over decoded (`trace_pdu`) and its bytes only as they
+    arrive, in pieces (`trace_packet`); the PDU's own encoder is not public API. The
+    fields `dev_id`, `function_code`, `address`, `count` and `registers` are, and
+    `plc.modbus_pdu` turns them back into the bytes. None for function codes it does not know.
+    """
+    fc = pdu.function_code
+    if fc not in (3, 4, 6, 16):
+        return None
+    values = tuple(pdu.registers) if fc in (6, 16) else ()
+    count = len(values) if fc == 16 else pdu.count
+    return with_crc(bytes([pdu.dev_id]) + modbus_pdu.encode_request(fc, pdu.address, count, values))
 
 
 class PymodbusDrive:
@@ -93,19 +109,25 @@ class PymodbusDrive:
             return ExcCodes(err.code)
         return None
 
+    def trace_packet(self, sending: bool, data: bytes) -> bytes:
+        """pymodbus's hook on the bytes: logs each reply frame as it goes out."""
+        if sending and self.verbose:
+            log.info("tx %s  %s", data.hex(" "), describe(data, self.drive.profile, self._request))
+        return data
+
     def trace_pdu(self, sending: bool, pdu: ModbusPDU) -> ModbusPDU | None:
         """pymodbus's hook on every decoded request and every reply: drop other ids, feed the watchdog, log."""
         if sending:
             self.stats["replies"] += 1
-            if pdu.function_code & 0x80:
+            if pdu.function_code & modbus_pdu.EXCEPTION_FLAG:
                 self.stats["exceptions"] += 1
-            if self.verbose:
-                log.info("tx %s  %s", _frame(pdu).hex(" "), describe(_frame(pdu), self.drive.profile, self._request))
             return pdu
         self.stats["frames"] += 1
         if self.verbose:
-            self._request = _frame(pdu)
-            log.info("rx %s  %s", self._request.hex(" "), describe(self._request, self.drive.profile))
+            frame = _request_frame(pdu)
+            self._request = frame or b""
+            log.info("rx %s  %s", frame.hex(" ") if frame else f"id {pdu.dev_id} FC{pdu.function_code}",
+                     describe(frame, self.drive.profile) if frame else "(not a function code the drive serves)")
         if pdu.dev_id not in (self.slave_id, BROADCAST):
             self.stats["other_id"] += 1
             if self.verbose:
@@ -175,8 +197,9 @@ async def serve_async(engine: PymodbusDrive, port: str, line: LineFormat, stop: 
     if cable is not None:
         cable.attach(loop)
     server = ModbusSerialServer(engine.device(), framer=FramerType.RTU, port=port, baudrate=line.baud,
-                                parity=line.parity, stopbits=line.stopbits, bytesize=8,
-                                ignore_missing_devices=True, broadcast_enable=True, trace_pdu=engine.trace_pdu)
+                                parity=line.parity, stopbits=line.stop_bits, bytesize=line.data_bits,
+                                ignore_missing_devices=True, broadcast_enable=True, trace_pdu=engine.trace_pdu,
+                                trace_packet=engine.trace_packet)
     try:
         try:
             await server.serve_forever(background=True)

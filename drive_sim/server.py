@@ -29,7 +29,8 @@ but its RTU framer finds frames by their computed length and hunts
 byte by byte through anything it cannot parse (so t1.5/t3.5 cannot be enforced,
 and an unknown function code is skipped instead of answered with 01), and it
 writes each reply as soon as it is computed, with no hook for the t3.5 wait or
-character pacing. pymodbus still decodes and encodes every PDU (`drive_sim.slave`).
+character pacing. The PDUs are `plc.modbus_pdu`'s (`drive_sim.slave`), and the line
+(format, t1.5 / t3.5, CRC, `sleep_until`) is `plc.rtu_line`, shared with the PLC's master.
 `drive_sim.pymodbus_engine` is the opt-in alternative built on pymodbus's server.
 """
 from __future__ import annotations
@@ -42,22 +43,13 @@ import select
 import threading
 import time
 from collections import Counter
-from typing import Callable, NamedTuple
+from typing import NamedTuple
 
 from drive_sim.coupling import DrivePlant
-from drive_sim.rtu import MAX_ADU_BYTES, LineFormat
 from drive_sim.slave import RtuSlave, describe
+from plc.rtu_line import MAX_ADU_BYTES, Clock, LineFormat, sleep_until
 
 log = logging.getLogger("drive_sim.server")
-
-Clock = Callable[[], int]
-
-
-def sleep_until(deadline_ns: int, clock: Clock) -> None:
-    """Sleep to an absolute deadline of `clock` [ns]."""
-    while (left := deadline_ns - clock()) > 0:
-        time.sleep(left / 1e9)
-
 
 def write_paced(fd: int, data: bytes, char_ns: int, start_ns: int, clock: Clock) -> int:
     """Write `data` as a UART would: byte i goes out at start_ns + (i+1)·char_ns, when its stop bit ends.

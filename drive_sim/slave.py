@@ -9,33 +9,26 @@ What a real RS-485 slave does, and pymodbus's server does not by default:
 - a well-formed request the drive refuses gets an exception reply:
   01 unknown function, 02 address outside the profile's access rules, 03 bad
   quantity or value, and the profile's codes for "not in bus mode" and "faulted".
-pymodbus's PDU classes decode the requests and encode the replies; the CRC is
-pymodbus's as well. Framing in time (t1.5/t3.5) is the transport's job
-(`drive_sim.server`); here a frame is already delimited.
+The PDUs are decoded and encoded by `plc.modbus_pdu` and the CRC is
+`plc.rtu_line`'s, the same code as the PLC's master. Framing in time
+(t1.5/t3.5) is the transport's job (`drive_sim.server`); here a frame is
+already delimited.
 """
 from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass
 
-from pymodbus.pdu import ExceptionResponse
-from pymodbus.pdu.register_message import (
-    ReadHoldingRegistersRequest,
-    ReadHoldingRegistersResponse,
-    ReadInputRegistersRequest,
-    ReadInputRegistersResponse,
-    WriteMultipleRegistersRequest,
-    WriteMultipleRegistersResponse,
-    WriteSingleRegisterRequest,
-    WriteSingleRegisterResponse,
-)
-
 from drive_sim.drive import Drive, ModbusError
 from drive_sim.faults import FaultKind, Faults
 from drive_sim.profile import S7_HOLDING_BASE, S7_INPUT_BASE, Profile
-from drive_sim.rtu import MAX_ADU_BYTES, crc_ok, with_crc
+from plc import modbus_pdu as pdus
+from plc.modbus_pdu import ILLEGAL_DATA_VALUE as ILLEGAL_VALUE
+from plc.modbus_pdu import ILLEGAL_FUNCTION, Pdu, PduError
+from plc.rtu_line import MAX_ADU_BYTES, MIN_ADU_BYTES, crc_ok, with_crc
 
-ILLEGAL_FUNCTION, ILLEGAL_VALUE = 1, 3
+SERVED = (3, 4, 6, 16)
+"""The function codes the drive answers; any other well-formed request gets exception 01."""
 BROADCAST = 0
 
 
@@ -48,36 +41,11 @@ class Reply:
     """Turnaround plus any injected lateness; the wire's t3.5 is the transport's."""
 
 
-class FramingError(Exception):
-    """The PDU's length does not fit its function code."""
-
-
-def _decode_request(pdu: bytes):
-    """A pymodbus request PDU for FC3/4/6/16, None for other function codes, FramingError if malformed."""
-    fc, body = pdu[0], pdu[1:]
-    if fc in (3, 4, 6):
-        if len(body) != 4:
-            raise FramingError(f"FC{fc} needs 4 data bytes, got {len(body)}")
-        req = {3: ReadHoldingRegistersRequest, 4: ReadInputRegistersRequest,
-               6: WriteSingleRegisterRequest}[fc]()
-        if fc == 6:
-            req.decode(body)
-        else:  # pymodbus's decode raises on a bad count; the standard wants exception 03
-            req.address = int.from_bytes(body[:2], "big")
-            req.count = int.from_bytes(body[2:4], "big")
-        return req
-    if fc == 16:
-        if len(body) < 5 or len(body) != 5 + body[4]:
-            raise FramingError(f"FC16 byte count does not match the frame length {len(pdu)}")
-        req = WriteMultipleRegistersRequest()
-        req.decode(body)
-        return req
-    return None
-
-
-def _pdu(pdu) -> bytes:
-    """A pymodbus PDU's bytes with its function code in front (pymodbus leaves that to the framer)."""
-    return bytes([pdu.function_code]) + pdu.encode()
+def _decode_request(pdu: bytes) -> Pdu | None:
+    """The request for FC3/4/6/16, None for other function codes; `PduError` if malformed."""
+    if pdu[0] not in SERVED:
+        return None
+    return pdus.decode_request(pdu)
 
 
 class RtuSlave:
@@ -102,8 +70,8 @@ class RtuSlave:
     def handle_frame(self, frame: bytes, now_ns: int) -> Reply | None:
         """The reply to one delimited RTU frame received at `now_ns`, or None for silence."""
         self.stats["frames"] += 1
-        if not 4 <= len(frame) <= MAX_ADU_BYTES:
-            self.stats["too_short" if len(frame) < 4 else "too_long"] += 1
+        if not MIN_ADU_BYTES <= len(frame) <= MAX_ADU_BYTES:
+            self.stats["too_short" if len(frame) < MIN_ADU_BYTES else "too_long"] += 1
             return None
         if not crc_ok(frame):
             self.stats["bad_crc"] += 1
@@ -112,18 +80,18 @@ class RtuSlave:
         if sid not in (self.slave_id, BROADCAST):
             self.stats["other_id"] += 1
             return None
-        if pdu[0] == 0 or pdu[0] & 0x80:
+        if pdu[0] == 0 or pdu[0] & pdus.EXCEPTION_FLAG:
             self.stats["bad_function"] += 1  # not a request function code: nothing sensible to answer
             return None
         try:
             req = _decode_request(pdu)
-        except FramingError:
+        except PduError:
             self.stats["framing"] += 1
             return None
         self.drive.note_request(now_ns)  # a valid request, even one the drive refuses, proves the link
         if sid == BROADCAST:
             self.stats["broadcast"] += 1
-            if req is not None and req.function_code in (6, 16):
+            if req is not None and req.function in (6, 16):
                 self._execute(req)  # an exception is swallowed: broadcasts are never answered
             return None
         self.stats["requests"] += 1
@@ -131,10 +99,10 @@ class RtuSlave:
         if fault is FaultKind.exception_reply:
             body = self.faults.exception_pdu(pdu[0])
         elif req is None:
-            body = _pdu(ExceptionResponse(pdu[0], ILLEGAL_FUNCTION))
+            body = pdus.encode_exception(pdu[0], ILLEGAL_FUNCTION)
         else:
             body = self._execute(req)
-        if body[0] & 0x80:
+        if body[0] & pdus.EXCEPTION_FLAG:
             self.stats["exceptions"] += 1
             self.stats[f"exception_{body[1]:02d}"] += 1  # every exception reply, whatever its cause
         out, late = with_crc(bytes([sid]) + body), 0
@@ -145,26 +113,23 @@ class RtuSlave:
         self.stats["replies"] += 1
         return Reply(out, self.turnaround_ns + late)
 
-    def _execute(self, req) -> bytes:
+    def _execute(self, req: Pdu) -> bytes:
         """Run a decoded request against the drive: reply PDU (function code included)."""
-        fc = req.function_code
+        fc = req.function
         try:
             if fc in (3, 4):
                 if not 1 <= req.count <= 125:
                     raise ModbusError(ILLEGAL_VALUE, f"read count {req.count} outside 1..125")
-                regs = self.drive.read_registers(fc, req.address, req.count)
-                resp = (ReadHoldingRegistersResponse if fc == 3 else ReadInputRegistersResponse)(registers=regs)
-            elif fc == 6:
-                self.drive.write_registers(6, req.address, list(req.registers))
-                resp = WriteSingleRegisterResponse(address=req.address, registers=list(req.registers))
-            else:
-                if not 1 <= req.count <= 123 or req.byte_count != 2 * req.count:
-                    raise ModbusError(ILLEGAL_VALUE, f"FC16 count {req.count}, byte count {req.byte_count}")
-                self.drive.write_registers(16, req.address, list(req.registers))
-                resp = WriteMultipleRegistersResponse(address=req.address, count=req.count)
+                return pdus.encode_response(fc, self.drive.read_registers(fc, req.address, req.count))
+            if fc == 6:
+                self.drive.write_registers(6, req.address, list(req.values))
+                return pdus.encode_response(6, req.values, address=req.address)
+            if not 1 <= req.count <= 123 or req.byte_count != 2 * req.count:
+                raise ModbusError(ILLEGAL_VALUE, f"FC16 count {req.count}, byte count {req.byte_count}")
+            self.drive.write_registers(16, req.address, list(req.values))
+            return pdus.encode_response(16, address=req.address, count=req.count)
         except ModbusError as err:
-            return _pdu(ExceptionResponse(fc, err.code))
-        return _pdu(resp)
+            return pdus.encode_exception(fc, err.code)
 
 
 def describe(frame: bytes, profile: Profile, request: bytes | None = None) -> str:
@@ -181,7 +146,7 @@ def describe(frame: bytes, profile: Profile, request: bytes | None = None) -> st
         where = f"@{address:#06x} (S7 {(S7_INPUT_BASE if fc == 4 else S7_HOLDING_BASE) + address})"
         return f"{where} {f.name}{' [assumed]' if f.status == 'assumed' else ''}" if f else where
 
-    if fc & 0x80:
+    if fc & pdus.EXCEPTION_FLAG:
         return f"{head} exception {frame[2]:02d}"
     if request is None:
         if fc in (3, 4) and len(frame) == 8:

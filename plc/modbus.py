@@ -27,14 +27,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from plc.memory import Address, parse_address
-from plc.modbus_link import (
-    BAD_DATA_ADDR, BAD_LENGTH, BAD_MODE, BAD_STATION, OK, PORT_BUSY, LineSettings, Link, LinkStats, Request,
+from plc.modbus_link import Link, LinkStats, Request
+from plc.modbus_status import (
+    BAD_BAUD, BAD_DATA_ADDR, BAD_LENGTH, BAD_MODE, BAD_PARITY, BAD_POINTER, BAD_STATION, OK, PORT_BUSY,
 )
 from plc.errors import AddressError
-
-BAD_POINTER = 0x818C
-BAD_BAUD = 0x8181
-BAD_PARITY = 0x8182
+from plc.rtu_line import S7_PARITY, LineFormat, parse_parity
 
 BAUD_RATES = (300, 600, 1200, 2400, 4800, 9600, 19200, 38400, 57600, 76800, 115200)
 
@@ -45,7 +43,7 @@ class NullLink:
     def __init__(self) -> None:
         self.stats = LinkStats()
 
-    def configure(self, line: LineSettings, retries: int, resp_timeout_ms: int) -> None:
+    def configure(self, line: LineFormat, retries: int, resp_timeout_ms: int) -> None:
         pass
 
     def submit(self, req: Request, now_ns: int) -> None:
@@ -86,10 +84,10 @@ class Modbus_Comm_Load:
             return self
         if BAUD not in BAUD_RATES:
             self.ERROR, self.STATUS = True, BAD_BAUD
-        elif PARITY not in (0, 1, 2):
+        elif PARITY not in S7_PARITY:
             self.ERROR, self.STATUS = True, BAD_PARITY
         else:
-            self.port.link.configure(LineSettings(baud=BAUD, parity=PARITY), self.RETRIES, self.RESP_TO)
+            self.port.link.configure(LineFormat(baud=BAUD, parity=parse_parity(int(PARITY))), self.RETRIES, self.RESP_TO)
             self.DONE, self.STATUS = True, OK
         return self
 

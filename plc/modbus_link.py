@@ -23,14 +23,15 @@ Two links:
 - `SerialLink` talks to a device or a pty in real time from a worker thread, with
   its own RTU line layer on pyserial; the scan only looks at a queue.
 
-pymodbus encodes and decodes every PDU and the CRC; the line (timing, retries) is
-ours on both links, so the two cannot disagree about it.
+The PDUs are `plc.modbus_pdu`'s and the line (character and t3.5 times, CRC,
+frame lengths) is `plc.rtu_line`'s, the same code the emulated drive uses; timing
+and retries are this module's, on both links, so the two cannot disagree about them.
+STATUS words come from `plc.modbus_status`.
 Address base: requests carry the 0-based PDU address; the S7 40001 convention
 is `plc.modbus`'s business, never the link's.
 """
 from __future__ import annotations
 
-import logging
 import queue
 import select
 import threading
@@ -39,73 +40,36 @@ from collections import Counter
 from dataclasses import dataclass, field
 from typing import Callable, Protocol
 
-from pymodbus.framer.rtu import FramerRTU
-from pymodbus.pdu import DecodePDU
-from pymodbus.pdu.bit_message import (
-    ReadCoilsRequest,
-    ReadDiscreteInputsRequest,
-    WriteMultipleCoilsRequest,
-    WriteSingleCoilRequest,
+from plc import modbus_pdu as pdu
+from plc.modbus_status import (  # noqa: F401  (re-exported: the link's STATUS words)
+    BAD_DATA_ADDR,
+    BAD_LENGTH,
+    BAD_MODE,
+    BAD_STATION,
+    CRC_ERROR,
+    ECHO_MISMATCH,
+    EXC_ILLEGAL_ADDRESS,
+    EXC_ILLEGAL_FUNCTION,
+    EXC_ILLEGAL_VALUE,
+    EXC_OTHER,
+    NO_RESPONSE,
+    OK,
+    PORT_BUSY,
+    SLAVE_REFUSALS,
+    WRONG_FUNCTION,
+    WRONG_SLAVE,
+    s7_hex,
+    status_of_exception,
 )
-from pymodbus.pdu.register_message import (
-    ReadHoldingRegistersRequest,
-    ReadInputRegistersRequest,
-    WriteMultipleRegistersRequest,
-    WriteSingleRegisterRequest,
-)
+from plc.rtu_line import LineFormat, announced_length, crc_ok, sleep_until, with_crc
+from plc.rtu_line import reply_length as _reply_length
 
-# S7-1200 Modbus_Master STATUS words (SPEC §3).
-OK = 0x0000
-NO_RESPONSE = 0x80C8
-PORT_BUSY = 0x8200
-CRC_ERROR = 0x8380
-EXC_ILLEGAL_FUNCTION = 0x8381  # exception 01
-EXC_ILLEGAL_VALUE = 0x8382  # exception 03
-EXC_ILLEGAL_ADDRESS = 0x8383  # exception 02
-EXC_OTHER = 0x8384  # exception 04 and above
-WRONG_FUNCTION = 0x8386
-WRONG_SLAVE = 0x8387
-ECHO_MISMATCH = 0x8388
-BAD_STATION = 0x8186
-BAD_MODE = 0x8188
-BAD_DATA_ADDR = 0x8189
-BAD_LENGTH = 0x818A
+LineSettings = LineFormat
+"""The old name of `plc.rtu_line.LineFormat`, kept only while networks/main_job.py (being moved) still uses it."""
 
-_EXCEPTION_STATUS = {1: EXC_ILLEGAL_FUNCTION, 2: EXC_ILLEGAL_ADDRESS, 3: EXC_ILLEGAL_VALUE}
-
-SLAVE_BUSY = 0x06
+SLAVE_BUSY = pdu.SERVER_DEVICE_BUSY
 """Exception 06, slave device busy: the master "should retransmit the message later"
 (Modbus application protocol V1.1b3 §7)."""
-
-
-@dataclass(frozen=True)
-class LineSettings:
-    """Serial character format. RTU: start + 8 data + parity + stop bits."""
-
-    baud: int = 9600
-    parity: int = 0
-    """0 none, 1 odd, 2 even (the S7 PARITY input)."""
-    stop_bits: int = 1
-    """The thesis's 'no parity' in practice is 8N1; the standard's 8N2 is `stop_bits=2`."""
-
-    @property
-    def char_bits(self) -> int:
-        return 1 + 8 + (1 if self.parity else 0) + self.stop_bits
-
-    @property
-    def char_ns(self) -> int:
-        return self.char_bits * 1_000_000_000 // self.baud
-
-    @property
-    def t35_ns(self) -> int:
-        """Inter-frame silence: 3.5 characters, fixed at 1.75 ms above 19200 Bd."""
-        if self.baud > 19200:
-            return 1_750_000
-        return 7 * self.char_bits * 1_000_000_000 // (2 * self.baud)
-
-    def transaction_ns(self, request_len: int, reply_len: int, turnaround_ns: int = 0) -> int:
-        """Wire time of one transaction [ns]: request, max(t3.5, turnaround), reply, t3.5."""
-        return (request_len + reply_len) * self.char_ns + max(self.t35_ns, turnaround_ns) + self.t35_ns
 
 
 @dataclass(frozen=True)
@@ -120,83 +84,49 @@ class Request:
     """Registers (FC6/16) or bits as 0/1 (FC5/15) to write."""
 
 
-def _pdu(req: Request):
-    kw = dict(address=req.address, dev_id=req.slave)
-    match req.function:
-        case 1:
-            return ReadCoilsRequest(count=req.count, **kw)
-        case 2:
-            return ReadDiscreteInputsRequest(count=req.count, **kw)
-        case 3:
-            return ReadHoldingRegistersRequest(count=req.count, **kw)
-        case 4:
-            return ReadInputRegistersRequest(count=req.count, **kw)
-        case 5:
-            return WriteSingleCoilRequest(bits=[bool(req.values[0])], **kw)
-        case 6:
-            return WriteSingleRegisterRequest(registers=[req.values[0] & 0xFFFF], **kw)
-        case 15:
-            return WriteMultipleCoilsRequest(bits=[bool(v) for v in req.values], **kw)
-        case 16:
-            return WriteMultipleRegistersRequest(registers=[v & 0xFFFF for v in req.values], **kw)
-    raise ValueError(f"function code {req.function} is not one Modbus_Master issues")
-
-
-_FRAMER = FramerRTU(DecodePDU(is_server=False))
-
-# pymodbus logs through the "pymodbus" logger. With no handler anywhere, Python's
-# last-resort handler prints its warnings ("Unable to decode frame ...") on stderr,
-# in pymodbus's words, for replies the link has already judged. With this handler
-# they go only where the application has configured logging, if it has.
-logging.getLogger("pymodbus").addHandler(logging.NullHandler())
-
-
 def encode_request(req: Request) -> bytes:
     """The request's RTU frame: slave, PDU, CRC-16/MODBUS (low byte first)."""
-    return _FRAMER.buildFrame(_pdu(req))
-
-
-def crc16(data: bytes) -> int:
-    """CRC-16/MODBUS as transmitted (the two bytes read big-endian, i.e. low byte first on the wire)."""
-    return FramerRTU.compute_CRC(data)
+    if req.function not in pdu.FUNCTIONS:
+        raise ValueError(f"function code {req.function} is not one Modbus_Master issues")
+    return with_crc(bytes([req.slave]) + pdu.encode_request(req.function, req.address, req.count, req.values))
 
 
 def reply_length(req: Request) -> int:
     """Bytes of the normal reply frame to `req`."""
-    if req.function in (1, 2):
-        return 5 + (req.count + 7) // 8
-    if req.function in (3, 4):
-        return 5 + 2 * req.count
-    return 8
+    return _reply_length(req.function, req.count)
 
 
 def decode_reply(req: Request, frame: bytes) -> dict:
     """Check a reply frame against its request; return the result dict."""
-    if len(frame) < 5 or crc16(frame[:-2]) != int.from_bytes(frame[-2:], "big"):
+    if len(frame) < 5 or not crc_ok(frame):
         return {"status": CRC_ERROR, "values": []}
     if frame[0] != req.slave:
         return {"status": WRONG_SLAVE, "values": []}
     fc = frame[1]
-    if fc == req.function | 0x80:
-        return {"status": _EXCEPTION_STATUS.get(frame[2], EXC_OTHER), "values": [], "exception": frame[2]}
+    if fc == req.function | pdu.EXCEPTION_FLAG:
+        return {"status": status_of_exception(frame[2]), "values": [], "exception": frame[2]}
     if fc != req.function:
         return {"status": WRONG_FUNCTION, "values": []}
-    pdu = DecodePDU(is_server=False).decode(frame[1:-2])
-    if pdu is None:
+    try:
+        reply = pdu.decode_response(frame[1:-2])
+    except pdu.PduError:
         return {"status": WRONG_FUNCTION, "values": []}
-    if req.function in (1, 2):
-        return {"status": OK, "values": [int(b) for b in pdu.bits[: req.count]]}
-    if req.function in (3, 4):
-        if len(pdu.registers) != req.count:
+    if req.function in pdu.BIT_READS:
+        if len(reply.values) < req.count:
             return {"status": ECHO_MISMATCH, "values": []}
-        return {"status": OK, "values": list(pdu.registers)}
+        return {"status": OK, "values": list(reply.values[: req.count])}
+    if req.function in pdu.REGISTER_READS:
+        if len(reply.values) != req.count:
+            return {"status": ECHO_MISMATCH, "values": []}
+        return {"status": OK, "values": list(reply.values)}
     # Writes echo what they wrote (FC5/6) or address and count (FC15/16).
-    echo_ok = {
-        5: lambda: pdu.address == req.address and bool(pdu.bits[0]) == bool(req.values[0]),
-        6: lambda: pdu.address == req.address and pdu.registers[0] == req.values[0] & 0xFFFF,
-        15: lambda: pdu.address == req.address and pdu.count == req.count,
-        16: lambda: pdu.address == req.address and pdu.count == req.count,
-    }[req.function]()
+    if req.function == pdu.WRITE_SINGLE_COIL:
+        echo = (pdu.COIL_ON if req.values[0] else pdu.COIL_OFF,)
+    elif req.function == pdu.WRITE_SINGLE_REGISTER:
+        echo = (req.values[0] & 0xFFFF,)
+    else:
+        echo = ()
+    echo_ok = reply.address == req.address and (reply.values == echo if echo else reply.count == req.count)
     return {"status": OK if echo_ok else ECHO_MISMATCH, "values": []}
 
 
@@ -228,7 +158,7 @@ class LinkStats:
             "busy_replies": self.busy_replies,
             "stray_replies": self.stray_replies,
             "wire_time_s": self.wire_ns / 1e9,
-            "by_status": {f"16#{k:04X}": v for k, v in sorted(self.by_status.items())},
+            "by_status": {s7_hex(k): v for k, v in sorted(self.by_status.items())},
         }
 
 
@@ -237,7 +167,7 @@ class Link(Protocol):
 
     stats: LinkStats
 
-    def configure(self, line: LineSettings, retries: int, resp_timeout_ms: int) -> None: ...
+    def configure(self, line: LineFormat, retries: int, resp_timeout_ms: int) -> None: ...
 
     def submit(self, req: Request, now_ns: int) -> None: ...
 
@@ -268,10 +198,10 @@ class InProcessLink:
     `tamper`, if set, may rewrite a reply frame (tests inject CRC and slave errors).
     """
 
-    def __init__(self, handle_frame: SlaveHandler, line: LineSettings | None = None,
+    def __init__(self, handle_frame: SlaveHandler, line: LineFormat | None = None,
                  retries: int = 2, resp_timeout_ms: int = 1000):
         self._handle = handle_frame
-        self.line = line or LineSettings()
+        self.line = line or LineFormat()
         self.retries = retries
         self.resp_timeout_ns = resp_timeout_ms * 1_000_000
         self.offline = False
@@ -286,7 +216,7 @@ class InProcessLink:
         self._line: list[_OnLine] = []
         """Replies sent and not yet taken, in order of their start."""
 
-    def configure(self, line: LineSettings, retries: int, resp_timeout_ms: int) -> None:
+    def configure(self, line: LineFormat, retries: int, resp_timeout_ms: int) -> None:
         self.line, self.retries, self.resp_timeout_ns = line, retries, resp_timeout_ms * 1_000_000
 
     @property
@@ -365,9 +295,6 @@ class InProcessLink:
         return result
 
 
-_PARITY = {0: "N", 1: "O", 2: "E"}
-
-
 class SerialLink:
     """A device or a pty (or ``socket://host:port``), in real time, from a worker thread.
 
@@ -378,10 +305,10 @@ class SerialLink:
     bad CRC or another slave's reply ends as 16#8380 / 16#8387 here too.
     """
 
-    def __init__(self, port: str, line: LineSettings | None = None, retries: int = 2,
+    def __init__(self, port: str, line: LineFormat | None = None, retries: int = 2,
                  resp_timeout_ms: int = 1000, clock: Callable[[], int] = time.monotonic_ns):
         self.port = port
-        self.line = line or LineSettings()
+        self.line = line or LineFormat()
         self.retries = retries
         self.resp_timeout_ns = resp_timeout_ms * 1_000_000
         self.clock = clock
@@ -397,7 +324,7 @@ class SerialLink:
         self._thread = threading.Thread(target=self._work, name=f"modbus-{port}", daemon=True)
         self._thread.start()
 
-    def configure(self, line: LineSettings, retries: int, resp_timeout_ms: int) -> None:
+    def configure(self, line: LineFormat, retries: int, resp_timeout_ms: int) -> None:
         self._jobs.put(("configure", (line, retries, resp_timeout_ms)))
 
     @property
@@ -435,9 +362,7 @@ class SerialLink:
         if self._serial is not None:
             self._serial.close()
             self._serial = None
-        self._serial = serial.serial_for_url(
-            self.port, baudrate=self.line.baud, bytesize=8, parity=_PARITY[self.line.parity],
-            stopbits=self.line.stop_bits, timeout=0, exclusive=True)
+        self._serial = serial.serial_for_url(self.port, **self.line.serial_kwargs(), timeout=0, exclusive=True)
 
     def _work(self) -> None:
         while True:
@@ -469,7 +394,7 @@ class SerialLink:
             end_ns = self.clock() + len(frame) * self.line.char_ns
             self._serial.write(frame)
             if req.slave == 0:  # broadcast: nobody answers; wait t3.5 and done
-                _sleep_until(end_ns + self.line.t35_ns, self.clock)
+                sleep_until(end_ns + self.line.t35_ns, self.clock)
                 return {"status": OK, "values": [], "attempts": attempt}, busy, stray
             give_up_ns = end_ns + self.resp_timeout_ns
             reply = self._receive(give_up_ns)
@@ -480,7 +405,7 @@ class SerialLink:
                 return {"status": outcome["status"], "values": outcome["values"], "attempts": attempt}, busy, stray
             busy += 1
             if attempt <= self.retries:
-                _sleep_until(give_up_ns, self.clock)
+                sleep_until(give_up_ns, self.clock)
         return {"status": NO_RESPONSE, "values": [], "attempts": self.retries + 1}, busy, stray
 
     def _drain(self) -> int:
@@ -518,18 +443,5 @@ def _has_announced_length(head: bytes) -> bool:
     """Whether a reply starting with `head` is as long as its header says (unknown function code: any length)."""
     if len(head) < 3:
         return False
-    fc = head[1]
-    if fc & 0x80:
-        need = 5
-    elif fc in (5, 6, 15, 16):
-        need = 8
-    elif fc in (1, 2, 3, 4):
-        need = 5 + head[2]
-    else:
-        return True
-    return len(head) >= need
-
-
-def _sleep_until(deadline_ns: int, clock: Callable[[], int]) -> None:
-    while (left := deadline_ns - clock()) > 0:
-        time.sleep(left / 1e9)
+    need = announced_length(head)
+    return need is None or len(head) >= need

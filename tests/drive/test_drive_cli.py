@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 from pymodbus.client import ModbusTcpClient
-from pymodbus.framer import FramerType
+from pymodbus import FramerType
 
 from drive_sim import rtu
 from drive_sim.profile import Role, load_profile

@@ -28,9 +28,9 @@ def feed_chars(asm: FrameAssembler, data: bytes, t0: int, gaps: list[int]) -> in
 
 
 def test_times_follow_the_standard():
-    # 9600 Bd 8N1: 10 bits = 1.0417 ms a character; t1.5 = 1.5625 ms, t3.5 = 3.6458 ms
+    # 9600 Bd 8N1: 10 bits = 1.0417 ms a character; t1.5 = 1.5625 ms, t3.5 = 3.6458 ms, each rounded down once
     assert LINE.char_ns == 1_041_666
-    assert LINE.t15_ns == 1_562_499 and LINE.t35_ns == 3_645_831
+    assert LINE.t15_ns == 1_562_500 and LINE.t35_ns == 3_645_833
     fast = rtu.LineFormat(115200)
     assert (fast.t15_ns, fast.t35_ns) == (750_000, 1_750_000)
 
@@ -132,7 +132,7 @@ def test_parity_lengthens_the_character_and_with_it_the_frame_gaps():
     Checked at frame level, since this kernel's pseudo-terminals refuse even parity.
     """
     even = rtu.LineFormat(9600, "E", 1)
-    assert even.bits_per_char == 11 == rtu.LineFormat(9600, "N", 2).bits_per_char
+    assert even.char_bits == 11 == rtu.LineFormat(9600, "N", 2).char_bits
     assert even.char_ns == 11 * 10**9 // 9600 and even.t35_ns > LINE.t35_ns
     idle = (LINE.t15_ns + even.t15_ns) // 2  # beyond 8N1's t1.5, within 8E1's
     results = []

@@ -21,8 +21,8 @@ def test_crc_matches_the_check_value():
 
 def test_character_times_and_wire_limits():
     line = rtu.LineFormat(9600, "N", 1)
-    assert line.bits_per_char == 10 and rtu.LineFormat(9600, "E", 1).bits_per_char == 11
-    assert rtu.LineFormat(9600, "N", 2).bits_per_char == 11
+    assert line.char_bits == 10 and rtu.LineFormat(9600, "E", 1).char_bits == 11
+    assert rtu.LineFormat(9600, "N", 2).char_bits == 11
     assert rtu.LineFormat(38400).t35_ns == 1_750_000 and rtu.LineFormat(38400).t15_ns == 750_000
     assert line.wire_limit_tx_per_s(8, 7) == pytest.approx(43.6, abs=0.05)
     assert line.wire_limit_tx_per_s(8, 25) == pytest.approx(24.0, abs=0.05)

@@ -40,12 +40,13 @@ def test_comm_load_starts_idle_with_the_cpus_defaults():
     assert (c.RETRIES, c.RESP_TO) == (2, 1000)  # S7-1200 instance defaults
 
 
-@pytest.mark.parametrize("parity", [0, 1, 2])
-def test_comm_load_takes_no_odd_and_even_parity(parity):
+@pytest.mark.parametrize("parity,letter", [(0, "N"), (1, "O"), (2, "E")])
+def test_comm_load_takes_no_odd_and_even_parity(parity, letter):
+    """The S7 PARITY input (0 none, 1 odd, 2 even) becomes the line's one representation."""
     link = Recorder()
     c = Modbus_Comm_Load(Port(link))
     c(Scan(), REQ=True, PORT=1, BAUD=19200, PARITY=parity)
-    assert c.DONE and not c.ERROR and link.lines == [(19200, parity, 2, 1000)]
+    assert c.DONE and not c.ERROR and link.lines == [(19200, letter, 2, 1000)]
 
 
 @pytest.mark.parametrize("baud,parity,status", [(9600, 3, 0x8182), (12345, 0, 0x8181)])

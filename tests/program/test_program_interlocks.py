@@ -15,12 +15,12 @@ import pytest
 from hypothesis import event as note_event, given, settings, strategies as st
 
 from drive_sim.profile import Role
-from plc.modbus_link import LineSettings
+from plc.rtu_line import LineFormat
 
 
 CYCLE_MS = 20.0
 CYCLE_NS = int(CYCLE_MS * 1e6)
-LINE = LineSettings(9600)
+LINE = LineFormat(9600)
 LONGEST_TX_NS = LINE.transaction_ns(8, 9)  # a two-register read: the longest the cycle does
 STOP_BOUND_SCANS = 4
 STOP_BOUND_NS = STOP_BOUND_SCANS * CYCLE_NS + 2 * LONGEST_TX_NS + CYCLE_NS

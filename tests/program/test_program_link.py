@@ -14,30 +14,31 @@ from drive_sim.drive import Drive
 from drive_sim.faults import FaultConfig, Faults
 from drive_sim.profile import Role, load_profile
 from drive_sim.slave import RtuSlave
-from plc.modbus_link import InProcessLink, LineSettings, Request, SerialLink
+from plc.modbus_link import InProcessLink, Request, SerialLink
+from plc.rtu_line import LineFormat
 
 NO_RESPONSE, CRC_ERROR, EXC_02, WRONG_SLAVE = 0x80C8, 0x8380, 0x8383, 0x8387
-CHAR = LineSettings().char_ns
-T35 = LineSettings().t35_ns
+CHAR = LineFormat().char_ns
+T35 = LineFormat().t35_ns
 
 
 @pytest.mark.parametrize("request_len,reply_len,per_s", [(8, 7, 43.6), (8, 25, 24.0), (8, 8, 41.7)])
 def test_wire_limit_at_9600_8n1(request_len, reply_len, per_s):
     """SPEC §4: 10-bit characters, two t3.5 gaps per transaction, zero turnaround."""
-    assert 1e9 / LineSettings(9600).transaction_ns(request_len, reply_len) == pytest.approx(per_s, abs=0.05)
+    assert 1e9 / LineFormat(9600).transaction_ns(request_len, reply_len) == pytest.approx(per_s, abs=0.05)
 
 
 def test_character_format():
-    assert LineSettings(9600, parity=0).char_bits == 10
-    assert LineSettings(9600, parity=2).char_bits == 11
-    assert LineSettings(9600, stop_bits=2).char_bits == 11
-    assert LineSettings(38400).t35_ns == 1_750_000
-    assert LineSettings(9600).t35_ns == 3_645_833
+    assert LineFormat(9600, parity="N").char_bits == 10
+    assert LineFormat(9600, parity="E").char_bits == 11
+    assert LineFormat(9600, stop_bits=2).char_bits == 11
+    assert LineFormat(38400).t35_ns == 1_750_000
+    assert LineFormat(9600).t35_ns == 3_645_833
 
 
 def slave_link(faults: Faults | None = None, **kw) -> tuple[RtuSlave, InProcessLink]:
     slave = RtuSlave(Drive(load_profile("nfo-sinus")), 1, faults, turnaround_ns=kw.pop("turnaround_ns", 0))
-    return slave, InProcessLink(slave.handle_frame, LineSettings(), **kw)
+    return slave, InProcessLink(slave.handle_frame, LineFormat(), **kw)
 
 
 def drive_link(**kw):
@@ -53,7 +54,7 @@ def poll_until(link, start_ns, step_ns=100_000):
 
 
 def test_wire_time_takes_the_longer_of_t35_and_the_turnaround():
-    line = LineSettings()
+    line = LineFormat()
     assert line.transaction_ns(8, 7, turnaround_ns=2_000_000) == 15 * CHAR + 2 * T35
     assert line.transaction_ns(8, 7, turnaround_ns=5_000_000) == 15 * CHAR + 5_000_000 + T35
 
@@ -64,7 +65,7 @@ def test_a_read_completes_exactly_after_its_wire_time(turnaround_ns):
     f = profile.field(Role.mode)
     req = Request(1, 3, profile.base_address(f), 1)
     link.submit(req, 0)
-    expected = LineSettings().transaction_ns(8, 7, turnaround_ns=turnaround_ns)
+    expected = LineFormat().transaction_ns(8, 7, turnaround_ns=turnaround_ns)
     assert link.poll(expected - 1) is None
     result = link.poll(expected)
     assert result["status"] == 0 and result["values"] == [profile.modes.local]
@@ -112,7 +113,7 @@ def test_each_silent_attempt_costs_a_full_resp_to_and_reaches_the_slave_once():
     link.submit(read_output_hz(profile), 0)
     result, t = poll_until(link, 0)
     assert result == {"status": 0, "values": [0], "attempts": 3}
-    assert ended_at(t, 2 * (8 * CHAR + 1_000_000_000) + LineSettings().transaction_ns(8, 7))
+    assert ended_at(t, 2 * (8 * CHAR + 1_000_000_000) + LineFormat().transaction_ns(8, 7))
     assert slave.stats["requests"] == 3
     faults.inject("no_reply", 3)
     link.submit(read_output_hz(profile), t)
@@ -131,7 +132,7 @@ def test_a_reply_later_than_resp_to_is_not_taken_and_the_next_send_drops_it():
     link.submit(read_output_hz(profile), 0)
     result, t = poll_until(link, 0)
     assert result["attempts"] == 2 and result["status"] == 0
-    assert ended_at(t, 8 * CHAR + 1_000_000_000 + LineSettings().transaction_ns(8, 7))  # the retry's answer
+    assert ended_at(t, 8 * CHAR + 1_000_000_000 + LineFormat().transaction_ns(8, 7))  # the retry's answer
     assert link.stats.stray_replies == 0
     # the late reply is still on its way; a request sent after it began to arrive drops it
     link.submit(read_output_hz(profile), 1_600_000_000)
@@ -150,9 +151,10 @@ def test_a_silent_drive_gives_80c8_after_retries():
 PYMODBUS_QUIET = """
 import json, time
 from drive_sim.pty import open_pty_pair
-from plc.modbus_link import Request, SerialLink, crc16, decode_reply
+from plc.modbus_link import Request, SerialLink, decode_reply
+from plc.rtu_line import with_crc
 body = bytes([1, 3, 4, 0, 1])  # announces 4 data bytes, carries 2
-bad = decode_reply(Request(1, 3, 0, 2), body + crc16(body).to_bytes(2, "big"))
+bad = decode_reply(Request(1, 3, 0, 2), with_crc(body))
 pair = open_pty_pair()  # nobody serves it: a silent drive
 link = SerialLink(pair.path, retries=1, resp_timeout_ms=100)
 link.submit(Request(1, 3, 0, 1), 0)
@@ -216,7 +218,6 @@ def test_the_serial_and_the_in_process_link_agree_on_every_fault():
     pair to the paced RTU server in real time (RESP_TO 250 ms, late replies 400 ms).
     """
     from drive_sim.pty import open_pty_pair
-    from drive_sim.rtu import LineFormat
     from drive_sim.server import RtuServer
 
     def slave() -> RtuSlave:
@@ -224,7 +225,7 @@ def test_the_serial_and_the_in_process_link_agree_on_every_fault():
         return RtuSlave(drive, 1, Faults(FaultConfig(late_ms=400)))
 
     virtual_slave = slave()
-    link = InProcessLink(virtual_slave.handle_frame, LineSettings(), retries=2, resp_timeout_ms=250)
+    link = InProcessLink(virtual_slave.handle_frame, LineFormat(), retries=2, resp_timeout_ms=250)
     clock = [0]
 
     def in_process(req):
@@ -244,7 +245,7 @@ def test_the_serial_and_the_in_process_link_agree_on_every_fault():
     server = RtuServer(pair.fd, wire_slave, LineFormat(9600), t15_slack_ns=1_000_000)
     thread = threading.Thread(target=server.serve, args=(stop,), daemon=True)
     thread.start()
-    serial = SerialLink(pair.path, LineSettings(), retries=2, resp_timeout_ms=250)
+    serial = SerialLink(pair.path, LineFormat(), retries=2, resp_timeout_ms=250)
 
     def over_the_wire(req):
         time.sleep(0.5)

@@ -5,7 +5,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from plc.modbus import Modbus_Comm_Load, Modbus_Master, Port, map_request
-from plc.modbus_link import InProcessLink, LineSettings, Request, crc16, decode_reply, encode_request
+from plc.modbus_link import InProcessLink, Request, decode_reply, encode_request
+from plc.rtu_line import LineFormat, crc16, with_crc
 
 # STATUS words as the S7-1200 manual writes them (SPEC §3), never the module's own constants:
 # a STATUS changed in the code must fail here.
@@ -23,7 +24,7 @@ class Reply:
 
 
 def rtu(body: bytes) -> bytes:
-    return body + crc16(body).to_bytes(2, "big")
+    return with_crc(body)
 
 
 class EchoSlave:
@@ -51,7 +52,7 @@ class EchoSlave:
 
 
 def master_on(slave, **link_kw):
-    link = InProcessLink(slave, LineSettings(), **link_kw)
+    link = InProcessLink(slave, LineFormat(), **link_kw)
     port = Port(link)
     return Modbus_Master(port), link, port
 
@@ -183,7 +184,7 @@ class FakeScanLocal:
 def test_two_masters_on_one_port_get_busy_never_a_second_request(pattern):
     """Only one request per port is ever in flight; the other instance gets 16#8200."""
     scan = FakeScanLocal()
-    link = InProcessLink(EchoSlave(), LineSettings())
+    link = InProcessLink(EchoSlave(), LineFormat())
     port = Port(link)
     a, b = Modbus_Master(port, "a"), Modbus_Master(port, "b")
     for ra, rb in pattern + [(False, False)] * 40:
@@ -199,7 +200,7 @@ def test_two_masters_on_one_port_get_busy_never_a_second_request(pattern):
 
 
 def test_a_second_master_on_a_busy_port_gets_8200_at_once(scan):
-    link = InProcessLink(EchoSlave(), LineSettings())
+    link = InProcessLink(EchoSlave(), LineFormat())
     port = Port(link)
     a, b = Modbus_Master(port, "a"), Modbus_Master(port, "b")
     call(a, scan, True)
@@ -253,7 +254,7 @@ def test_a_busy_slave_is_asked_again_after_resp_to_and_counts_as_silent_after_re
     assert m.ERROR and m.STATUS == 0x80C8
     assert len(slave.frames) == 3 and link.stats.busy_replies == 3
     sends = [t for _, t in slave.frames]  # when each request's last byte arrived
-    assert [b - a for a, b in zip(sends, sends[1:])] == [1_000_000_000 + 8 * LineSettings().char_ns] * 2
+    assert [b - a for a, b in zip(sends, sends[1:])] == [1_000_000_000 + 8 * LineFormat().char_ns] * 2
     assert 2_000_000_000 < calls * CYCLE_NS < 2_100_000_000  # the last busy reply ends it at once
 
 
@@ -284,7 +285,7 @@ def test_no_response_after_retries_takes_retries_plus_one_timeouts(scan):
     calls = run_until_done(m, scan)
     assert m.ERROR and m.STATUS == NO_RESPONSE
     assert link.stats.attempts == 3
-    wire = 8 * LineSettings().char_ns
+    wire = 8 * LineFormat().char_ns
     elapsed = calls * CYCLE_NS
     assert 3 * (1_000_000_000 + wire) <= elapsed < 3 * (1_000_000_000 + wire) + 2 * CYCLE_NS
     assert slave.frames == []  # offline: nothing reached the slave
@@ -302,7 +303,7 @@ def test_comm_load_configures_the_link_once_per_edge(scan):
     load = Modbus_Comm_Load(Port(link))
     load.RETRIES, load.RESP_TO = 4, 250
     load(scan, REQ=True, PORT=1, BAUD=19200, PARITY=2)
-    assert load.DONE and link.line == LineSettings(19200, 2) and link.retries == 4
+    assert load.DONE and link.line == LineFormat(19200, "E") and link.retries == 4
     assert link.resp_timeout_ns == 250_000_000
     load(scan, REQ=True, PORT=1, BAUD=19200, PARITY=2)
     assert not load.DONE
@@ -337,7 +338,7 @@ def test_replay_feeds_the_recorded_reply_without_a_link(scan):
 
 
 def test_codec_round_trip_and_crc_check_value():
-    assert crc16(b"123456789").to_bytes(2, "big") == bytes([0x37, 0x4B])  # 0x4B37, low byte first
+    assert crc16(b"123456789") == 0x4B37 and with_crc(b"123456789")[-2:] == bytes([0x37, 0x4B])  # low byte first
     req = Request(1, 3, 0x294, 1)
     frame = encode_request(req)
     assert frame[:6] == bytes([1, 3, 0x02, 0x94, 0, 1])
