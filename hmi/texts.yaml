@@ -168,6 +168,7 @@ lists:
     0x8188: {sv: "16#8188 ogiltigt MODE", en: "16#8188 invalid MODE"}
     0x8189: {sv: "16#8189 ogiltig dataadress", en: "16#8189 invalid data address"}
     0x818A: {sv: "16#818A ogiltig längd", en: "16#818A invalid length"}
+    0x818C: {sv: "16#818C ogiltig DATA_PTR", en: "16#818C invalid DATA_PTR"}
     0x8380: {sv: "16#8380 CRC-fel", en: "16#8380 CRC error"}
     0x8381: {sv: "16#8381 okänd funktionskod (undantag 01)", en: "16#8381 function code not supported (exception 01)"}
     0x8382: {sv: "16#8382 fel datalängd (undantag 03)", en: "16#8382 bad data length (exception 03)"}

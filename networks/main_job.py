@@ -46,7 +46,7 @@ from plc.config import CPUConfig
 from plc.cpu import CPU
 from plc.errors import PLCError, ProgramError
 from plc.modbus import Port
-from plc.modbus_link import InProcessLink, LineSettings, SerialLink
+from plc.modbus_link import SLAVE_REFUSALS, InProcessLink, LineSettings, SerialLink
 from plc.tags import TagTable
 from plc.trace import GuardedWriter, check_writer, format_kept, open_writer, parse_duration, parse_size
 from plc.trace_segments import is_compact_trace
@@ -66,7 +66,7 @@ PLANTS = ("standin", "suspension")
 STOP_WAIT_S = 5.0
 """How long an interrupted run scans on for the drive to take its stop: a transaction in flight,
 then the stop write with Modbus_Master's RESP_TO of 1 s and 2 retries."""
-REFUSALS = range(0x8381, 0x8385)
+REFUSALS = SLAVE_REFUSALS
 """Modbus_Master STATUS for an exception reply (01, 02, 03, 04 and above): asking again will not help."""
 
 

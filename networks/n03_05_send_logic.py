@@ -18,11 +18,12 @@ waits until the read step in progress has finished (Bus_Owner back to 0), then:
 from __future__ import annotations
 
 from plc.ladder import CMP, NC, NO, R, S, Calc, Coil, Const, LadderNetwork, MOVE, Parallel, Rung
+from plc.modbus_status import EXC_OTHER, s7_hex
 
 from networks.drive_map import FAULT_RESET, INIT, MANUAL, PRESET_BASE, RUN, SPEED, STOP, DriveMap
 
 IDLE, READING, WRITING = 0, 1, 2
-STATUS_DRIVE_FAULTED = 0x8384
+STATUS_DRIVE_FAULTED = EXC_OTHER
 """Modbus_Master STATUS for exception 04 and above: the drive's "faulted" refusal."""
 
 KIND = {"INIT": INIT, "MANUAL": MANUAL, "SPEED": SPEED, "RUN": RUN, "STOP": STOP, "FAULT_RESET": FAULT_RESET}
@@ -100,6 +101,6 @@ class WriteFailed(LadderNetwork):
                           (NC("Run_Commanded"), S("Start_Refused"))),
                  comment="a refused start: nothing stays running (network 22 closed the motor fan for it); "
                          "a failed write to a running drive: network 17 stops it"),
-            Rung(NO("#failed"), CMP("MB_STATUS", "==", Const(STATUS_DRIVE_FAULTED, "16#8384")), S("Drive_Fault"),
+            Rung(NO("#failed"), CMP("MB_STATUS", "==", Const(STATUS_DRIVE_FAULTED, s7_hex(STATUS_DRIVE_FAULTED))), S("Drive_Fault"),
                  comment="exception 04: the drive is faulted"),
         ], comment=__doc__)

@@ -10,7 +10,7 @@ then be initialised again (its own watchdog has stopped it meanwhile).
 from __future__ import annotations
 
 from plc.ladder import ADD, CMP, MIN, NC, NO, R, S, Const, LadderNetwork, MOVE, Parallel, Rung
-from plc.modbus_link import NO_RESPONSE
+from plc.modbus_status import NO_RESPONSE, s7_hex
 
 ERRORS_FOR_ALARM = 3
 
@@ -25,7 +25,7 @@ class CommSupervision(LadderNetwork):
                  MOVE(IN="MB_STATUS", OUT1="Comm_Last_Status")),
             Rung(NO("MB_ERROR"),
                  Parallel(CMP("Comm_Error_Count", ">=", Const(ERRORS_FOR_ALARM, "errors")),
-                          CMP("MB_STATUS", "==", Const(NO_RESPONSE, "16#80C8"))),
+                          CMP("MB_STATUS", "==", Const(NO_RESPONSE, s7_hex(NO_RESPONSE)))),
                  NC("Comm_Fault"),
                  Parallel(S("Comm_Fault"), S("Comm_Reinit"), R("Drive_Bus_Standby"),
                           (NO("Program_Active"), S("Stop_Comm")), R("Program_Active")),
