@@ -124,6 +124,27 @@ def test_the_profiles_refusal_codes_come_through(served, nfo, reg):
         c.close()
 
 
+def test_the_verbose_log_shows_the_frames_as_they_were_on_the_wire(client, reg, caplog):
+    """The log's frames come from pymodbus's public hooks and our codec, not from pymodbus's internal encode()."""
+    import logging
+
+    c, engine = client
+    engine.verbose = True
+    caplog.set_level(logging.INFO, logger="drive_sim.pymodbus_engine")
+    assert not c.read_holding_registers(reg("output_hz"), count=1, device_id=1).isError()
+    assert not c.write_register(reg("setpoint_hz"), 250, device_id=1).isError()
+    assert not c.write_registers(reg("preset_1"), [1610], device_id=1).isError()
+    assert c.read_holding_registers(reg("output_hz") + 1, count=1, device_id=1).isError()
+    assert _until(lambda: sum(r.message.startswith("tx") for r in caplog.records) == 4)
+    lines = [r.getMessage() for r in caplog.records]
+    sent = [rtu.read_request(1, reg("output_hz"), 1), rtu.write_single_request(1, reg("setpoint_hz"), 250),
+            rtu.write_multiple_request(1, reg("preset_1"), [1610]), rtu.read_request(1, reg("output_hz") + 1, 1)]
+    assert [line.split("  ")[0] for line in lines if line.startswith("rx")] == [f"rx {f.hex(' ')}" for f in sent]
+    tx = [bytes.fromhex(line.split("  ")[0][3:]) for line in lines if line.startswith("tx")]
+    assert all(rtu.crc_ok(f) for f in tx) and tx[1] == sent[1] and tx[2] == rtu.with_crc(sent[2][:6])
+    assert tx[3] == rtu.with_crc(bytes([1, 0x83, 2])) and "exception 02" in lines[-1]
+
+
 def test_other_id_gets_no_answer(client, reg):
     c, engine = client
     with pytest.raises(ModbusIOException, match="No response"):

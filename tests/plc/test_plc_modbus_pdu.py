@@ -9,17 +9,17 @@ its replies, and our encoder must build the very same bytes.
 from __future__ import annotations
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from plc import modbus_pdu as pdu
 from plc.modbus_link import Request, decode_reply, encode_request
 from plc.rtu_line import with_crc
 
-modbus_tk = pytest.importorskip("modbus_tk", reason="modbus-tk not installed (pip install '.[test]')")
-from modbus_tk import defines as tk  # noqa: E402
-from modbus_tk.exceptions import ModbusError  # noqa: E402
-from modbus_tk.modbus import Slave  # noqa: E402
-from modbus_tk.modbus_rtu import RtuMaster  # noqa: E402
+tk = pytest.importorskip("modbus_tk.defines", reason="modbus-tk not installed (pip install '.[test]')")
+ModbusError = pytest.importorskip("modbus_tk.exceptions").ModbusError
+Slave = pytest.importorskip("modbus_tk.modbus").Slave
+RtuMaster = pytest.importorskip("modbus_tk.modbus_rtu").RtuMaster
 
 
 class StandInSerial:

@@ -6,10 +6,19 @@ frames and an independent implementation (modbus-tk), never from the module itse
 from __future__ import annotations
 
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from plc import rtu_line
-from plc.rtu_line import LineFormat, announced_length, crc16, crc_ok, parse_parity, reply_length, request_length
+from plc.rtu_line import (
+    LineFormat,
+    announced_length,
+    crc16,
+    crc_ok,
+    parse_parity,
+    reply_length,
+    request_length,
+)
 
 modbus_tk_utils = pytest.importorskip("modbus_tk.utils", reason="modbus-tk not installed (pip install '.[test]')")
 
@@ -102,7 +111,7 @@ def test_bad_parity_is_a_clear_error(bad):
 def test_line_format_takes_one_representation():
     with pytest.raises(ValueError, match="parity must be N, E or O"):
         LineFormat(9600, 2)  # the S7 number goes through parse_parity first
-    for bad in (dict(baud=0), dict(stop_bits=3), dict(data_bits=7), dict(baud=9600.0)):
+    for bad in ({"baud": 0}, {"stop_bits": 3}, {"data_bits": 7}, {"baud": 9600.0}):
         with pytest.raises(ValueError):
             LineFormat(**bad)
     assert LineFormat(19200, parse_parity(2)).serial_kwargs() == {

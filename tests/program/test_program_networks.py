@@ -564,12 +564,12 @@ def test_n01_configures_9600_no_parity_on_the_first_call_and_on_a_reinit(tags):
     line = Line()
     b = Bench(tags, CommLoad(line.port))
     b.scan()
-    assert line.configured == [(9600, 0)] and b["MB_Comm_Done"] and b["MB_Comm_Status"] == 0
+    assert line.configured == [(9600, "N")] and b["MB_Comm_Done"] and b["MB_Comm_Status"] == 0
     for _ in range(3):
         b.scan()
-    assert line.configured == [(9600, 0)] and not b["MB_Comm_Done"]
+    assert line.configured == [(9600, "N")] and not b["MB_Comm_Done"]
     b.scan(Comm_Reinit=True)
-    assert line.configured == [(9600, 0)] * 2 and not b["Comm_Reinit"] and b["MB_Comm_Req"]
+    assert line.configured == [(9600, "N")] * 2 and not b["Comm_Reinit"] and b["MB_Comm_Req"]
 
 
 def test_n02_reads_and_writes_through_the_one_master(tags):
