@@ -36,7 +36,8 @@ from plc.config import CPUConfig
 from plc.cpu import CPU
 from plc.errors import ProgramError
 from plc.modbus import Modbus_Master, Port
-from plc.modbus_link import InProcessLink, LineSettings, SerialLink
+from plc.modbus_link import SLAVE_REFUSALS, InProcessLink, SerialLink
+from plc.rtu_line import LineFormat
 from plc.program import Program
 from plc.tags import TagTable
 from rig.constants import KMH_PER_DRUM_HZ
@@ -47,8 +48,6 @@ PLANTS = ("standin", "suspension")
 STOP_WAIT_S = 5.0
 """How long an interrupted run scans on for the drive to take its stop: a transaction in flight,
 then the stop write with Modbus_Master's RESP_TO of 1 s and 2 retries."""
-REFUSALS = range(0x8381, 0x8385)
-"""Modbus_Master STATUS for an exception reply (01, 02, 03, 04 and above): asking again will not help."""
 ENDINGS = ("completed", "timeout", "cpu_stop", "interrupted")
 """What ended `Session.run_program` (the summary's `ended_by`)."""
 
@@ -353,7 +352,7 @@ class Session:
                 if cpu.read("MB_DONE"):
                     return "acknowledged"
                 status = cpu.read("MB_STATUS")
-                if status in REFUSALS:
+                if status in SLAVE_REFUSALS:   # an exception reply: asking again will not help
                     return f"refused (STATUS 16#{status:04X})"
         return f"no answer within {wait_s:g} s" if cpu.mode == "RUN" else f"not sent: the PLC went to {cpu.mode}"
 
@@ -455,7 +454,7 @@ def build_session(program: str | TestProgram = "demo", *, plc_program: ProgramFa
     lock = threading.Lock() if wiring.threaded else None
     line = SerialLine(slave, lock) if slave is not None else None
     if wiring is Wiring.PORT:
-        link = SerialLink(drive.device, LineSettings())
+        link = SerialLink(drive.device, LineFormat())
         closers.append(link.close)
     elif wiring is Wiring.PTY:
         from drive_sim.pty import open_pty_pair
@@ -466,10 +465,10 @@ def build_session(program: str | TestProgram = "demo", *, plc_program: ProgramFa
         server = RtuServer(pair.fd, line)
         thread = threading.Thread(target=server.serve, args=(stop,), name="drive-rtu", daemon=True)
         thread.start()
-        link = SerialLink(pair.path, LineSettings())
+        link = SerialLink(pair.path, LineFormat())
         closers += [pair.close, lambda: thread.join(timeout=2), stop.set, link.close]
     else:
-        link = InProcessLink(line.handle_frame, LineSettings())
+        link = InProcessLink(line.handle_frame, LineFormat())
     mb_port = Port(link)
     prog = plc_program(DriveMap.from_profile(prof), mb_port, test_program)
     try:  # a rotation source or an action (an ActionError is a ValueError) refused: close what is open

@@ -12,7 +12,7 @@ import pytest
 from drive_sim.drive import Drive
 from rig.profile import Role, load_profile
 from drive_sim.pty import open_pty_pair
-from drive_sim.rtu import LineFormat
+from plc.rtu_line import LineFormat
 from drive_sim.server import RtuServer
 from drive_sim.slave import RtuSlave
 

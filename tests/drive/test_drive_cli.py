@@ -13,9 +13,10 @@ from pathlib import Path
 
 import pytest
 from pymodbus.client import ModbusTcpClient
-from pymodbus.framer import FramerType
+from pymodbus import FramerType
 
 from drive_sim import rtu
+from plc import rtu_line
 from rig.profile import Role, load_profile
 
 pytestmark = pytest.mark.serial
@@ -46,7 +47,7 @@ def test_pty_path_first_then_verbose_log_and_stats(drive_process, io):
         os.write(fd, rtu.read_request(1, reg("output_hz"), 1))
         got = io.read_bytes(fd, 7, timeout_s=3)
         os.close(fd)
-        assert got == rtu.with_crc(bytes([1, 3, 2, 0, 0]))
+        assert got == rtu_line.with_crc(bytes([1, 3, 2, 0, 0]))
     finally:
         report, err = stop(proc)
     assert "FREQ_OUT" in err and "rx 01 03" in err and "tx 01 03 02 00 00" in err
@@ -144,7 +145,7 @@ def test_port_socket_url_connects_out_and_injects_faults():
             got = b""
             while len(got) < 7:
                 got += conn.recv(64)
-            assert got[0] == 2 and rtu.crc_ok(got)      # the injected wrong id
+            assert got[0] == 2 and rtu_line.crc_ok(got)      # the injected wrong id
         report, _ = stop(proc, interrupt=False)  # the peer hung up: the drive ends by itself
     assert report["faults"] == {"wrong_id": 1}
 
@@ -185,7 +186,7 @@ def test_port_opens_a_serial_device_with_pyserial():
             while len(got) < 7 and time.monotonic() < t:
                 if select.select([pair.fd], [], [], 0.05)[0]:
                     got += os.read(pair.fd, 64)
-        assert got == rtu.with_crc(bytes([5, 3, 2, 0, 0]))
+        assert got == rtu_line.with_crc(bytes([5, 3, 2, 0, 0]))
     finally:
         report, _ = stop(proc)
         pair.close()

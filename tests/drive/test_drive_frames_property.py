@@ -9,6 +9,7 @@ from __future__ import annotations
 from hypothesis import given, settings, strategies as st
 
 from drive_sim import rtu
+from plc import rtu_line
 from drive_sim.drive import Drive
 from rig.profile import Role, load_profile
 from drive_sim.slave import RtuSlave
@@ -20,7 +21,7 @@ MY_ID = 1
 
 def oracle(frame: bytes, bus_mode: bool) -> tuple[str, int | None]:
     """('silent', None) | ('exception', code) | ('ok', reply length)."""
-    if not 4 <= len(frame) <= 256 or rtu.crc16(frame[:-2]) != int.from_bytes(frame[-2:], "little"):
+    if not 4 <= len(frame) <= 256 or rtu_line.crc16(frame[:-2]) != int.from_bytes(frame[-2:], "little"):
         return "silent", None
     sid, pdu = frame[0], frame[1:-2]
     fc = pdu[0]
@@ -90,7 +91,7 @@ def frames(draw) -> bytes:
         body = draw(st.binary(max_size=8))
     if draw(st.integers(0, 4)) == 0:  # a wrong length now and then
         body = draw(st.binary(max_size=6).map(lambda extra: body[: len(extra)] + extra))
-    frame = rtu.with_crc(bytes([sid, fc]) + body)
+    frame = rtu_line.with_crc(bytes([sid, fc]) + body)
     if draw(st.integers(0, 9)) == 0:  # a damaged CRC now and then
         frame = frame[:-1] + bytes([frame[-1] ^ draw(st.integers(1, 255))])
     if draw(st.integers(0, 19)) == 0:
@@ -130,7 +131,7 @@ def test_random_frames_get_what_the_standard_demands(seq, start_in_bus):
             continue
         assert reply is not None, frame.hex()
         out = reply.frame
-        assert out[0] == MY_ID and rtu.crc_ok(out)
+        assert out[0] == MY_ID and rtu_line.crc_ok(out)
         if expect == "exception":
             assert (out[1], out[2], len(out)) == (frame[1] | 0x80, detail, 5), frame.hex()
         else:
@@ -143,6 +144,6 @@ def test_random_frames_get_what_the_standard_demands(seq, start_in_bus):
 @given(st.binary(max_size=40))
 def test_arbitrary_bytes_never_crash_and_never_answer_another_id(junk):
     slave = RtuSlave(Drive(NFO, initial_mode="bus"), MY_ID)
-    for frame in (junk, rtu.with_crc(junk)):
+    for frame in (junk, rtu_line.with_crc(junk)):
         reply = slave.handle_frame(frame, 0)
-        assert reply is None or (reply.frame[0] == MY_ID == frame[0] and rtu.crc_ok(reply.frame))
+        assert reply is None or (reply.frame[0] == MY_ID == frame[0] and rtu_line.crc_ok(reply.frame))

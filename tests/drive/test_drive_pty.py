@@ -11,6 +11,7 @@ import pytest
 from pymodbus.client import ModbusSerialClient
 
 from drive_sim import rtu
+from plc import rtu_line
 from drive_sim.faults import FaultConfig, Faults
 from rig.profile import Role
 
@@ -71,14 +72,14 @@ def _read_reply(fd, n, timeout_s=1.0):
 def test_reply_waits_t35_and_takes_character_time(pty_server, nfo):
     """Lower bounds only: the reply cannot come sooner than the wire allows."""
     path, _, _ = pty_server
-    line = rtu.LineFormat(9600, "N", 1)
+    line = rtu_line.LineFormat(9600, "N", 1)
     fd = _raw(path)
     try:
         req = rtu.read_request(1, nfo.base_address(nfo.field(Role.current_a)), 2)
         before = time.monotonic_ns()   # taken before the write: a strict lower bound however we are scheduled
         os.write(fd, req)
         got, stamps = _read_reply(fd, 9)
-        assert len(got) == 9 and rtu.crc_ok(got)
+        assert len(got) == 9 and rtu_line.crc_ok(got)
         # each byte appears when its stop bit would end: first after t3.5 + 1 character, last after 9
         assert stamps[0] - before >= line.t35_ns + line.char_ns
         assert stamps[-1] - before >= line.t35_ns + 9 * line.char_ns
@@ -100,7 +101,7 @@ def test_late_reply_waits_its_lateness_and_the_line_stays_usable(pty_server, nfo
         assert len(got) == 7 and stamps[0] - before >= late_ns
         os.write(fd, req)
         got, _ = _read_reply(fd, 7)
-        assert len(got) == 7 and rtu.crc_ok(got)
+        assert len(got) == 7 and rtu_line.crc_ok(got)
     finally:
         os.close(fd)
     assert slave.faults.counts["late_reply"] == 1
@@ -126,7 +127,7 @@ def late_server(nfo):
 
     pair = open_pty_pair()
     slave = RtuSlave(Drive(nfo, watchdog_ms=0, initial_mode="bus"), slave_id=1)
-    server = RtuServer(pair.fd, slave, rtu.LineFormat(9600, "N", 1), _StallingModel(), tick_ns=1_000_000,
+    server = RtuServer(pair.fd, slave, rtu_line.LineFormat(9600, "N", 1), _StallingModel(), tick_ns=1_000_000,
                        t15_slack_ns=0)
     stop = threading.Event()
     thread = threading.Thread(target=server.serve, args=(stop,), daemon=True)
@@ -155,7 +156,7 @@ def test_frames_apart_by_more_than_t35_are_not_merged_when_the_server_wakes_late
     """
     fd, slave = late_server
     req = rtu.read_request(1, nfo.base_address(nfo.field(Role.output_hz)), 1)
-    answer = rtu.with_crc(bytes([1, 3, 2, 0, 0]))
+    answer = rtu_line.with_crc(bytes([1, 3, 2, 0, 0]))
     for _ in range(3):
         if _two_writes(fd, bytes.fromhex("ff0055"), req, 0.02, 7) == answer:
             break

@@ -18,6 +18,7 @@ from pymodbus.exceptions import ModbusIOException
 from pathlib import Path
 
 from drive_sim import rtu
+from plc import rtu_line
 from drive_sim.coupling import DrivePlant
 from drive_sim.drive import Drive
 from drive_sim.inertial_load import InertialLoad
@@ -27,7 +28,7 @@ from drive_sim.pymodbus_engine import PtyCable, PymodbusDrive, serve
 pytestmark = pytest.mark.serial
 REPO = Path(__file__).resolve().parents[2]
 
-LINE = rtu.LineFormat(9600, "N", 1)
+LINE = rtu_line.LineFormat(9600, "N", 1)
 
 
 def _start(drive: Drive):
@@ -103,7 +104,7 @@ def test_exception_02_on_the_wire(served, reg):
         got = _read(fd, 5)
     finally:
         os.close(fd)
-    assert got == rtu.with_crc(bytes([1, 0x83, 0x02]))
+    assert got == rtu_line.with_crc(bytes([1, 0x83, 0x02]))
 
 
 def test_the_profiles_refusal_codes_come_through(served, nfo, reg):
@@ -124,6 +125,27 @@ def test_the_profiles_refusal_codes_come_through(served, nfo, reg):
         c.close()
 
 
+def test_the_verbose_log_shows_the_frames_as_they_were_on_the_wire(client, reg, caplog):
+    """The log's frames come from pymodbus's public hooks and our codec, not from pymodbus's internal encode()."""
+    import logging
+
+    c, engine = client
+    engine.verbose = True
+    caplog.set_level(logging.INFO, logger="drive_sim.pymodbus_engine")
+    assert not c.read_holding_registers(reg("output_hz"), count=1, device_id=1).isError()
+    assert not c.write_register(reg("setpoint_hz"), 250, device_id=1).isError()
+    assert not c.write_registers(reg("preset_1"), [1610], device_id=1).isError()
+    assert c.read_holding_registers(reg("output_hz") + 1, count=1, device_id=1).isError()
+    assert _until(lambda: sum(r.message.startswith("tx") for r in caplog.records) == 4)
+    lines = [r.getMessage() for r in caplog.records]
+    sent = [rtu.read_request(1, reg("output_hz"), 1), rtu.write_single_request(1, reg("setpoint_hz"), 250),
+            rtu.write_multiple_request(1, reg("preset_1"), [1610]), rtu.read_request(1, reg("output_hz") + 1, 1)]
+    assert [line.split("  ")[0] for line in lines if line.startswith("rx")] == [f"rx {f.hex(' ')}" for f in sent]
+    tx = [bytes.fromhex(line.split("  ")[0][3:]) for line in lines if line.startswith("tx")]
+    assert all(rtu_line.crc_ok(f) for f in tx) and tx[1] == sent[1] and tx[2] == rtu_line.with_crc(sent[2][:6])
+    assert tx[3] == rtu_line.with_crc(bytes([1, 0x83, 2])) and "exception 02" in lines[-1]
+
+
 def test_other_id_gets_no_answer(client, reg):
     c, engine = client
     with pytest.raises(ModbusIOException, match="No response"):
@@ -137,7 +159,7 @@ def test_broadcast_write_is_applied_and_not_answered(served, reg):
     fd = os.open(path, os.O_RDWR | os.O_NOCTTY)
     tty.setraw(fd)
     try:
-        os.write(fd, rtu.with_crc(bytes([0, 6]) + reg("setpoint_hz").to_bytes(2, "big") + (123).to_bytes(2, "big")))
+        os.write(fd, rtu_line.with_crc(bytes([0, 6]) + reg("setpoint_hz").to_bytes(2, "big") + (123).to_bytes(2, "big")))
         assert _until(lambda: engine.drive.setpoint_hz == pytest.approx(12.3))
         assert _read(fd, 1, timeout_s=0.3) == b""
     finally:

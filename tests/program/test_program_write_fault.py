@@ -13,7 +13,7 @@ from types import SimpleNamespace
 import pytest
 
 from rig.profile import Role
-from drive_sim.rtu import with_crc
+from plc.rtu_line import with_crc
 from job.session import DriveOptions, Timing
 from networks.actions import parse_at
 
