@@ -44,10 +44,11 @@ class FileConditions(BaseModel):
     speed_m_per_s: float | None = None
 
     @model_validator(mode="after")
-    def _numbers(self) -> "FileConditions":
+    def _numbers(self) -> FileConditions:
         for k, v in (self.model_extra or {}).items():
             if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise ValueError(f"condition {k!r} must be a number (a unit in its name), got {v!r}")
+                # pydantic turns a ValueError, not a TypeError, into a ValidationError naming the field
+                raise ValueError(f"condition {k!r} must be a number (a unit in its name), got {v!r}")  # noqa: TRY004
         return self
 
     def as_dict(self) -> dict[str, float | str]:

@@ -75,7 +75,7 @@ class Recording:
     def rate_hz(self) -> float:
         return 1e9 / float(np.median(np.diff(self.t_ns)))
 
-    def slice(self, i0: int, i1: int) -> "Recording":
+    def slice(self, i0: int, i1: int) -> Recording:
         return Recording(self.path, self.kind, self.t_ns[i0:i1], {k: v[i0:i1] for k, v in self.channels.items()},
                          dict(self.conditions), self.first_line + i0, {k: v[i0:i1] for k, v in self.extra.items()})
 
@@ -128,7 +128,7 @@ def _iso_ns(path: Path, line: int, column: str, text: str) -> int:
     return (int(stamp.replace(tzinfo=None).timestamp()) * 1_000_000 + stamp.microsecond) * 1000
 
 
-_DYNO_NAME = re.compile(r"_s(?P<speed>\d+(?:\.\d+)?)_n(?P<cycles>\d+)_(?P<psi>\d+(?:\.\d+)?)psi(?P<heat>_with_heat_gun)?", re.I)
+_DYNO_NAME = re.compile(r"_s(?P<speed>\d+(?:\.\d+)?)_n(?P<cycles>\d+)_(?P<psi>\d+(?:\.\d+)?)psi(?P<heat>_with_heat_gun)?", re.IGNORECASE)
 
 
 def conditions_from_name(name: str) -> dict[str, float]:
@@ -275,7 +275,7 @@ def trim_steady(rec: Recording, fraction: float = 0.9) -> Recording:
     t, x = rec.t, rec.channels["displacement"]
     v = filtered_derivative(t, x, cutoff_hz=20.0)
     period = _dominant_period(t, v)
-    n_win = max(3, int(round(period * rec.rate_hz)))
+    n_win = max(3, round(period * rec.rate_hz))
     env = _moving_max(np.abs(v), n_win)
     level = np.median(env[env > 0.2 * env.max()])
     ok = env >= fraction * level

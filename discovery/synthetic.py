@@ -19,7 +19,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .effects import GAS_CHAMBER_L_M, LIBRARY, OIL_COOLING_W_PER_K, OIL_HEAT_CAPACITY_J_PER_K
+from .effects import (
+    GAS_CHAMBER_L_M,
+    LIBRARY,
+    OIL_COOLING_W_PER_K,
+    OIL_HEAT_CAPACITY_J_PER_K,
+)
 
 SPEEDS_KMH = (12.0, 18.0, 20.0, 25.0, 35.0, 40.0, 45.0)
 NULL, RUNOUT, OBSTACLE = "none", "drum_runout", "unlisted_obstacle"

@@ -1,12 +1,18 @@
 """Reading recordings: units, ISO timestamps, trimming, and errors that name file, line and column."""
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from discovery.io import DataError, conditions_from_name, read_recording, trim_steady, valving_of
+from discovery.io import (
+    DataError,
+    conditions_from_name,
+    read_recording,
+    trim_steady,
+    valving_of,
+)
 
 
 def test_run_csv_in_si_and_time_in_ns(write_csv):
