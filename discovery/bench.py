@@ -19,25 +19,26 @@ import statistics
 import sys
 import time
 
-from .discover import discover, make_problem
+from drive_sim.plant.config import RunConfig
+
+from .discover import discover
+from .problem import make_problem
 from .synthetic import make_case, suite
 
 
 def run_case(hidden: str, seed: int, duration_s: float, rate_hz: float | None) -> dict:
-    from drive_sim.plant.config import RunConfig
-
     case = make_case(hidden, seed, duration_s=duration_s, rate_hz=rate_hz)
     t0, c0 = time.perf_counter(), time.process_time()
     pb = make_problem(case.recording(), RunConfig.model_validate(case.run))
     res = discover(pb)
     seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
-    best = res["ranked"][0] if res["ranked"] else None
+    best = res.ranked[0] if res.ranked else None
     found = best.name if best is not None else None
     if hidden == "drum_runout":  # the data-driven step names it: a road height once per revolution
         ok = best is not None and "data:drum_order:1" in best.effects
     else:
-        ok = res["verdict"] == case.expected and (case.expected != "explained" or found == hidden)
-    out = {"hidden": hidden, "seed": seed, "expected": case.expected, "verdict": res["verdict"], "found": found,
+        ok = res.verdict == case.expected and (case.expected != "explained" or found == hidden)
+    out = {"hidden": hidden, "seed": seed, "expected": case.expected, "verdict": str(res.verdict), "found": found,
            "correct": ok, "seconds": seconds, "cpu_seconds": cpu, "rate_hz": case.rate_hz,
            "speed_kmh": case.run["drum"]["speed_kmh"]}
     if best is not None and case.primary and case.primary in best.values:
@@ -47,18 +48,18 @@ def run_case(hidden: str, seed: int, duration_s: float, rate_hz: float | None) -
 
 
 def run_independent(spec, seed: int) -> dict:
-    from drive_sim.plant.config import RunConfig
-
-    from .truth.suite import make_independent
+    from .truth.suite import (
+        make_independent,  # the independent simulator, only for its suite
+    )
 
     case = make_independent(spec, seed)
     t0, c0 = time.perf_counter(), time.process_time()
     res = discover(make_problem(case.recording(), RunConfig.model_validate(case.run)))
     seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
-    top = res["ranked"][0].effects if res["ranked"] else None
+    top = res.ranked[0].effects if res.ranked else None
     return {"case": spec.name, "class": "+".join(spec.expected), "rig": spec.rig, "rate_hz": spec.rate_hz,
-            "revolutions": spec.revolutions, "verdict": res["verdict"], "found": "+".join(top) if top else None,
-            "correct": case.correct(res["verdict"], top), "seconds": seconds, "cpu_seconds": cpu}
+            "revolutions": spec.revolutions, "verdict": str(res.verdict), "found": "+".join(top) if top else None,
+            "correct": case.correct(res.verdict, top), "seconds": seconds, "cpu_seconds": cpu}
 
 
 def main(argv: list[str]) -> int:
@@ -84,7 +85,7 @@ def main(argv: list[str]) -> int:
               f"{'ok' if r['correct'] else 'WRONG'} {r['seconds']:.1f} s ({r['cpu_seconds']:.1f} s CPU)",
               file=sys.stderr, flush=True)
     correct = sum(r["correct"] for r in results)
-    rel = [abs(r["estimate"] / r["truth"] - 1) for r in results if "truth" in r and r["truth"]]
+    rel = [abs(r["estimate"] / r["truth"] - 1) for r in results if r.get("truth")]
     figures = {"cases": len(results), "correct": correct, "accuracy": correct / len(results) if results else None,
                "median_seconds_per_case": statistics.median(r["seconds"] for r in results) if results else None,
                "max_seconds_per_case": max(r["seconds"] for r in results) if results else None,

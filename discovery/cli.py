@@ -14,7 +14,10 @@ import json
 import sys
 from pathlib import Path
 
+from . import dyno, dyno_report, report
+from .conditions import find_sidecar
 from .io import DataError, read_recording
+from .results import to_json
 
 
 def _progress(msg: str) -> None:
@@ -39,33 +42,20 @@ def main(argv: list[str]) -> int:
     say = (lambda m: None) if args.quiet else _progress
     try:
         if args.run:
-            result, images, md = _validate_run(args, say)
+            result, md = _validate_run(args, say)
         else:
-            result, images, md = _validate_dyno(args, say)
+            result, md = _validate_dyno(args, say)
     except ValueError as exc:  # DataError and the run loader's errors name file, line and field
         print(f"camdrum validate: {exc}", file=sys.stderr)
         return 2
-    Path(args.json).write_text(json.dumps(result, indent=2, default=_jsonable))
+    Path(args.json).write_text(json.dumps(to_json(result), indent=2))
     if args.report:
         Path(args.report).write_text(md)
-    say(f"verdict: {result['verdict']}" + (f" ({result['findings'][0]['effect']})" if result["findings"] else ""))
+    say(f"verdict: {result.verdict}" + (f" ({result.findings[0].effect})" if result.findings else ""))
     return 0
 
 
-def _jsonable(o):
-    import numpy as np
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
-
-
-def _validate_dyno(args, say):
-    from . import dyno, dyno_report
-
-    from .conditions import find_sidecar
-
+def _validate_dyno(args, say) -> tuple[dyno.DynoReport, str]:
     sidecar, where = find_sidecar(args.data, args.conditions)
     if where:
         say(f"test conditions from {where}")
@@ -77,13 +67,11 @@ def _validate_dyno(args, say):
     result = dyno.analyse(args.data, progress=say, sidecar=sidecar)
     images = dyno_report.plots(result, args.plots) if args.plots else []
     md = dyno_report.markdown(result, images, rel_to=Path(args.report).parent if args.report else None)
-    return dyno_report.public(result), images, md
+    return result, md
 
 
-def _validate_run(args, say):
-    from . import discover, report
-
-    result = discover.validate_files(args.data, args.run, progress=say)
+def _validate_run(args, say) -> tuple[report.RunReport, str]:
+    result = report.validate_files(args.data, args.run, progress=say)
     images = report.plots(result, args.plots) if args.plots else []
     md = report.markdown(result, images, rel_to=Path(args.report).parent if args.report else None)
-    return report.public(result), images, md
+    return result, md

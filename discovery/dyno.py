@@ -25,8 +25,9 @@ blocks of whole cycles (blocks of time when the stroke is not periodic), alterna
 fitted and scored; `held_out` says which, per file.
 
 On top of the best of these, the data-driven step (STLSQ over stroke/velocity products),
-every unused channel and every per-file test condition of the sidecar are tried, and kept
-only on held-out gain.
+every unused channel (`channels.check`) and every per-file test condition of the sidecar are
+tried, and kept only on held-out gain (`verdict.MIN_GAIN`). The verdict is `verdict.decide`'s,
+against the force channel's own noise level.
 """
 from __future__ import annotations
 
@@ -39,10 +40,26 @@ import numpy as np
 from numba import njit
 from scipy.optimize import least_squares, minimize_scalar
 
+from . import channels
 from .blas import one_blas_thread
-from .io import DataError, Recording, cycle_starts, read_recording, trim_steady, valving_of
+from .channels import ChannelCheck
+from .conditions import find_sidecar
+from .effects import LIBRARY
+from .io import (
+    DataError,
+    Recording,
+    cycle_starts,
+    read_recording,
+    trim_steady,
+    valving_of,
+)
 from .metrics import diff_noise, structure
+from .results import OPTIONAL, PRIVATE
 from .signals import filtered_derivative, rmse
+from .sparse import select
+from .terms import meaning as term_meaning
+from .terms import signal_meaning
+from .verdict import MIN_GAIN, Verdict, cuts, decide, gain
 
 N_TABLE = 36
 T_REF_C = 25.0
@@ -253,7 +270,7 @@ class DamperModel:
             self.cov = s2 * np.linalg.inv(N) / np.outer(col, col)
         return sse
 
-    def fit(self, data: list[DynoData], start: dict[str, float] | None = None) -> "DamperModel":
+    def fit(self, data: list[DynoData], start: dict[str, float] | None = None) -> DamperModel:
         """Fit on `data`: the table exactly, the nonlinear parameters by search around it.
 
         One nonlinear parameter: a bounded scalar search. Several: without `start`, one round of
@@ -509,34 +526,35 @@ def residual_evidence(d: DynoData, r: np.ndarray) -> dict[str, float]:
     }
 
 
-NONE_RATIO, EXPLAINED_LEFT = 0.5, 0.7
-"""As for suspension runs: structure (RMS beyond noise) below these fractions of the noise std."""
+@dataclass
+class DynoVerdict:
+    """The verdict against the force channel's noise level, and where the remainder sits."""
+
+    verdict: Verdict
+    noise_N: float
+    where: str | dict | None = None
 
 
-def _verdict(data: list[DynoData], full: dict, findings: list[dict], base: "CandidateScore") -> dict:
+def _verdict(data: list[DynoData], full: dict, findings: list[DynoFinding], base: CandidateScore) -> DynoVerdict:
     """Compare held-out errors with the force channel's own noise level (differences of the residual)."""
     noise = float(np.sqrt(np.mean([diff_noise(d.force - full[()][d.valving].predict(d)) ** 2 for d in data])))
-    base_left = structure(base.heldout_rmse, noise)
-    if base_left <= NONE_RATIO * noise:
-        return {"verdict": "none", "noise_N": noise}
-    if not findings:
-        return {"verdict": "unexplained", "noise_N": noise, "where": "no candidate improves on held-out data"}
-    best = findings[0]
-    left = structure(best["evidence"]["heldout_rmse_N"], noise)
-    if left <= EXPLAINED_LEFT * noise:
-        return {"verdict": "explained", "noise_N": noise}
-    best_fx = best["_key"]
+    best = findings[0] if findings else None
+    v = decide(base.heldout_rmse, best.evidence["heldout_rmse_N"] if best is not None else None, noise)
+    if v is not Verdict.UNEXPLAINED:
+        return DynoVerdict(v, noise)
+    if best is None:
+        return DynoVerdict(v, noise, "no candidate improves on held-out data")
+    left = structure(best.evidence["heldout_rmse_N"], noise)
     near, far = [], []
     for d in data:
-        r = d.force - full[best_fx][d.valving].predict(d)
+        r = d.force - full[best.key][d.valving].predict(d)
         rev = near_reversal(d)
         near.append(r[rev])
         far.append(r[~rev])
-    return {"verdict": "unexplained", "noise_N": noise,
-            "where": {"structure_left_N": left, "structure_left_over_noise": left / noise,
-                      "rms_near_reversal_N": rmse(np.concatenate(near)),
-                      "rms_elsewhere_N": rmse(np.concatenate(far)),
-                      "note": "the findings are real held-out gains; what they leave is still above noise"}}
+    return DynoVerdict(v, noise, {"structure_left_N": left, "structure_left_over_noise": left / noise,
+                                  "rms_near_reversal_N": rmse(np.concatenate(near)),
+                                  "rms_elsewhere_N": rmse(np.concatenate(far)),
+                                  "note": "the findings are real held-out gains; what they leave is still above noise"})
 
 
 def _entry(term: str) -> str:
@@ -549,33 +567,18 @@ def _split(key: tuple[str, ...]) -> tuple[tuple[str, ...], tuple[str, ...]]:
     return tuple(k for k in key if k in PARAMS), tuple(k for k in key if k not in PARAMS)
 
 
-SAME_AS_MEASURED = 0.995
-"""A column this correlated with the force or the stroke is that measurement (a raw copy), not an input."""
-
-
 def usable_channels(data: list[DynoData]) -> tuple[list[str], dict[str, str]]:
-    """Columns every file has beside force and stroke, and those left out with the reason."""
-    common = set.intersection(*(set(d.extra) for d in data)) if data else set()
-    keep, skipped = [], {}
-    for c in sorted(common):
-        if any(np.ptp(d.extra[c]) == 0.0 for d in data):
-            skipped[c] = "constant"
-            continue
-        copy = max(max(abs(float(np.corrcoef(d.extra[c], d.force)[0, 1])),
-                       abs(float(np.corrcoef(d.extra[c], d.x)[0, 1])),
-                       abs(float(np.corrcoef(d.extra[c], d.v)[0, 1]))) for d in data)
-        if copy > SAME_AS_MEASURED:
-            skipped[c] = f"a copy of the force, stroke or velocity (|r| = {copy:.3f})"
-            continue
-        keep.append(c)
-    return keep, skipped
+    """Columns every file has beside force and stroke (in name order: the order the terms are offered
+    in), and those left out with the reason."""
+    return channels.usable([{c: d.extra[c] for c in sorted(d.extra)} for d in data],
+                           [{"force": d.force, "stroke": d.x, "velocity": d.v} for d in data])
 
 
 NOT_CONDITIONS = ("setting", "gas_pressure_Pa", "speed_m_per_s", "cycles", "trial")
 """Conditions not offered to the residual check: the setting names the table, the gas pressure feeds
 `gas_spring`, the stroke speed is the table's own argument, cycles and trial number are bookkeeping."""
-CAUSE_OR_CONSEQUENCE = 0.5
-"""A channel correlated this strongly with the measured force may be a consequence of it."""
+CONSEQUENCE = "a reaction load cell, a pressure behind the piston"
+"""Channels of a dyno that follow the force rather than set it."""
 
 
 def usable_conditions(data: list[DynoData]) -> tuple[list[str], dict[str, str]]:
@@ -599,7 +602,7 @@ def _varies_in_training(splits, c: str) -> bool:
     return all(len({d.conditions[c] for d in train}) > 1 for train, _ in splits)
 
 
-def _extend(data, splits, best_score: "CandidateScore", groups, say) -> tuple[dict, list, dict, dict]:
+def _extend(data, splits, best_score: CandidateScore, groups, say) -> tuple[dict, list, ChannelCheck, dict]:
     """The data-driven step: STLSQ over stroke/velocity products and the channels, kept on held-out gain;
     then every unused channel and every per-file condition on its own, on top of the best model.
 
@@ -610,8 +613,6 @@ def _extend(data, splits, best_score: "CandidateScore", groups, say) -> tuple[di
     (force proportional to the condition, nothing more to fit) and, where every fold's fitted
     files hold two values of it, as c, c·sign(v), c·v terms.
     """
-    from .sparse import select
-
     best = best_score.effects
     keep, skipped = usable_channels(data)
     library = list(DATA_TERMS) + [f"channel:{c}{m}" for c in keep for m in ("", "*sign(v)", "*v")]
@@ -620,7 +621,7 @@ def _extend(data, splits, best_score: "CandidateScore", groups, say) -> tuple[di
     y = np.concatenate([d.force - models[d.valving].predict(d) for d in data])
     X = np.column_stack([np.concatenate([term_column(d, t) for d in data]) for t in library])
     odd = np.concatenate([(d.cycle // (2 if d.periodic else 1)) % 2 == 1 for d in data])
-    sp = select(X, y, ~odd, odd, min_gain=0.05, max_terms=3)
+    sp = select(X, y, ~odd, odd, min_gain=MIN_GAIN, max_terms=3)
     chosen = tuple(library[j] for j in sp.support)
     report = {"library": [_entry(t) for t in library], "linear_support": [_entry(t) for t in chosen],
               "linear_heldout_gain": sp.gain}
@@ -628,29 +629,19 @@ def _extend(data, splits, best_score: "CandidateScore", groups, say) -> tuple[di
     if chosen:
         say(f"dyno: data-driven terms {', '.join(chosen)} on top of {'+'.join(best) or 'the table'}")
         sc = score(best, splits, chosen)
-        report["heldout_gain_over_best"] = 1 - sc.heldout_rmse / best_score.heldout_rmse
+        report["heldout_gain_over_best"] = gain(sc.heldout_rmse, best_score.heldout_rmse)
         scores.append(sc)
     force = np.concatenate([d.force for d in data])
-    channels = {"checked": {}, "skipped": skipped, "strongest": None, "strongest_gain": 0.0}
-    for c in keep:
-        terms = (f"channel:{c}", f"channel:{c}*sign(v)", f"channel:{c}*v")
+
+    def gain_of(c: str) -> tuple[float, list[str]]:
+        terms = [f"channel:{c}", f"channel:{c}*sign(v)", f"channel:{c}*v"]
         say(f"dyno: channel {c}")
-        sc = score(best, splits, terms)
-        col = np.concatenate([d.extra[c] for d in data])
-        channels["checked"][c] = {"corr_with_residual": float(np.corrcoef(y, col)[0, 1]),
-                                  "corr_with_force": float(np.corrcoef(force, col)[0, 1]),
-                                  "heldout_gain": 1 - sc.heldout_rmse / best_score.heldout_rmse,
-                                  "terms": list(terms)}
+        sc = score(best, splits, tuple(terms))
         scores.append(sc)
-    if channels["checked"]:
-        c = max(channels["checked"], key=lambda k: channels["checked"][k]["heldout_gain"])
-        channels["strongest"], channels["strongest_gain"] = c, channels["checked"][c]["heldout_gain"]
-        r = channels["checked"][c]["corr_with_force"]
-        channels["note"] = (
-            "a channel is checked as a possible input; one that follows the measured force may instead be its "
-            "consequence (a reaction load cell, a pressure behind the piston), and a model using it cannot predict "
-            "the force without that sensor" + (f": {c} correlates with the force itself at r = {r:+.2f}"
-                                               if abs(r) > CAUSE_OR_CONSEQUENCE else ""))
+        return gain(sc.heldout_rmse, best_score.heldout_rmse), terms
+
+    checked = channels.check(keep, skipped, lambda c: np.concatenate([d.extra[c] for d in data]), y, "force", force,
+                             gain_of, CONSEQUENCE)
     cond_keep, cond_skipped = usable_conditions(data)
     conditions = {"per_file": {d.name: {k: v for k, v in d.conditions.items() if k != "setting"} for d in data},
                   "checked": {}, "skipped": cond_skipped}
@@ -659,18 +650,18 @@ def _extend(data, splits, best_score: "CandidateScore", groups, say) -> tuple[di
         out = {}
         sc = score(best, splits, (f"condition:{c}*table",))
         out["proportional"] = {"terms": [f"condition:{c}*table"],
-                               "heldout_gain": 1 - sc.heldout_rmse / best_score.heldout_rmse}
+                               "heldout_gain": gain(sc.heldout_rmse, best_score.heldout_rmse)}
         scores.append(sc)
         if _varies_in_training(splits, c):
             terms = (f"condition:{c}", f"condition:{c}*sign(v)", f"condition:{c}*v")
             sc = score(best, splits, terms)
-            out["additive"] = {"terms": list(terms), "heldout_gain": 1 - sc.heldout_rmse / best_score.heldout_rmse}
+            out["additive"] = {"terms": list(terms), "heldout_gain": gain(sc.heldout_rmse, best_score.heldout_rmse)}
             scores.append(sc)
         else:
             out["additive"] = ("not tried: some fold is fitted on files with one value of it, so a term in it "
                                "cannot be told from the table")
         conditions["checked"][c] = out
-    return report, scores, channels, conditions
+    return report, scores, checked, conditions
 
 
 FINDINGS_ORDER = ("by the information criterion, best first: the held-out error with a charge per parameter, so a "
@@ -693,19 +684,55 @@ def stand_ins(params: dict[str, float], unc: dict[str, float]) -> dict[str, str]
     return out
 
 
-MIN_STEP_GAIN = 0.10
-"""A data-driven extension or a channel must cut the best model's held-out RMSE by this much to count."""
+@dataclass
+class DynoFinding:
+    """A model that cut the baseline's held-out error and its information criterion."""
+
+    effect: str
+    """short label (`label`)"""
+    effects: list[str]
+    parameters: dict[str, float]
+    """`<parameter>@<setting>`, SI"""
+    uncertainty: dict[str, float]
+    stands_in: dict[str, str]
+    gain: float
+    evidence: dict
+    key: tuple[str, ...] = field(default=(), metadata=PRIVATE)
+    """the scored combination: the key of its fitted models"""
+
+
+@dataclass
+class DynoReport:
+    """`analyse`'s result: what `camdrum validate` writes for dyno files (`results.to_json`)."""
+
+    kind: str = field(default="dyno", init=False)
+    files: list[str] = field(default_factory=list)
+    settings: dict[str, str] = field(default_factory=dict)
+    held_out: dict[str, str] = field(default_factory=dict)
+    flipped_polarity: list[str] = field(default_factory=list)
+    baseline: dict = field(default_factory=dict)
+    candidates: list[dict] = field(default_factory=list)
+    findings: list[DynoFinding] = field(default_factory=list)
+    findings_order: str = FINDINGS_ORDER
+    channels: ChannelCheck | None = None
+    conditions: dict = field(default_factory=dict)
+    extension: dict = field(default_factory=dict)
+    verdict: Verdict = Verdict.NONE
+    noise_N: float = 0.0
+    where: str | dict | None = field(default=None, metadata=OPTIONAL)
+    models: dict = field(default_factory=dict, metadata=PRIVATE)
+    """the final models per scored combination and setting (fitted on all its files)"""
+    data: list[DynoData] = field(default_factory=list, metadata=PRIVATE)
 
 
 @one_blas_thread
 def analyse(paths: list[str | Path], progress=None, candidates: tuple[str, ...] = CANDIDATES,
-            sidecar=None) -> dict:
+            sidecar=None) -> DynoReport:
     """Baseline, every candidate and every pair, the data-driven step, the channels and the conditions.
 
     `sidecar` None: the `conditions.yaml` beside the files, if there is one.
     """
     if sidecar is None:
-        from .conditions import find_sidecar
         sidecar = find_sidecar(paths)[0]
     data = []
     for p in paths:
@@ -728,21 +755,19 @@ def analyse(paths: list[str | Path], progress=None, candidates: tuple[str, ...] 
     groups = groups_of(data)
     ranked = sorted(scores[1:], key=lambda s: s.ic)
     best = ranked[0] if ranked and ranked[0].ic < base.ic else base
-    extension, more, channels, conditions = _extend(data, splits, best, groups, say)
-    for sc in more:
-        if sc.heldout_rmse < (1 - MIN_STEP_GAIN) * best.heldout_rmse:
-            scores.append(sc)
+    extension, more, checked, conditions = _extend(data, splits, best, groups, say)
+    scores += [sc for sc in more if cuts(sc.heldout_rmse, best.heldout_rmse)]
     ranked = sorted(scores[1:], key=lambda s: s.ic)
     # the table belongs to a valving setting: final models are fitted per group on all its files
     full = {}
     for s_ in [base] + ranked:
-        fx, terms = _split(s_.effects)
-        full[s_.effects] = {g: DamperModel(fx, knots_for(ms), terms=terms).fit(ms, start=s_.theta.get(g) or None)
+        fx, extra = _split(s_.effects)
+        full[s_.effects] = {g: DamperModel(fx, knots_for(ms), terms=extra).fit(ms, start=s_.theta.get(g) or None)
                             for g, ms in groups.items()}
     findings = []
     for s_ in ranked:
-        gain = 1.0 - s_.heldout_rmse / base.heldout_rmse
-        if s_.ic >= base.ic or gain <= 0:
+        g_ = gain(s_.heldout_rmse, base.heldout_rmse)
+        if s_.ic >= base.ic or g_ <= 0:  # ranked by the information criterion: any held-out gain is a finding
             continue
         params, unc = {}, {}
         for g, m in full[s_.effects].items():
@@ -752,42 +777,26 @@ def analyse(paths: list[str | Path], progress=None, candidates: tuple[str, ...] 
                     continue  # one gas pressure only: the offset is the table's, not identifiable
                 params[f"{k}@{g}"], unc[f"{k}@{g}"] = v, u
         names = [e if e in PARAMS else _entry(e) for e in s_.effects]
-        findings.append({
-            "effect": label(names),
-            "effects": names,
-            "parameters": params,
-            "uncertainty": unc,
-            "stands_in": stand_ins(params, unc),
-            "gain": gain,
-            "evidence": {"heldout_rmse_N": s_.heldout_rmse, "ic": s_.ic, "delta_ic": s_.ic - base.ic,
-                         "n_params": s_.n_params, "heldout_rmse_per_file_N": s_.per_file,
-                         "meaning": _meaning(s_.effects)},
-            "_key": s_.effects,
-        })
+        findings.append(DynoFinding(
+            label(names), names, params, unc, stand_ins(params, unc), g_,
+            {"heldout_rmse_N": s_.heldout_rmse, "ic": s_.ic, "delta_ic": s_.ic - base.ic, "n_params": s_.n_params,
+             "heldout_rmse_per_file_N": s_.per_file, "meaning": _meaning(s_.effects)},
+            s_.effects))
     evidence = {d.name: residual_evidence(d, d.force - full[()][d.valving].predict(d)) for d in data}
-    return {
-        "kind": "dyno",
-        "files": [d.name for d in data],
-        "settings": {d.name: d.valving for d in data},
-        "held_out": held_out(data),
-        "flipped_polarity": [d.name for d in data if d.flipped],
-        "baseline": {"model": "force = table(velocity), 36 points", "rmse": base.heldout_rmse,
-                     "rmse_per_file": base.per_file, "ic": base.ic, "residual": evidence},
-        "candidates": [{"effects": list(s_.effects), "heldout_rmse": s_.heldout_rmse, "ic": s_.ic}
-                       for s_ in scores],
-        "findings": findings,
-        "findings_order": FINDINGS_ORDER,
-        "channels": channels,
-        "conditions": conditions,
-        "extension": extension,
-        **_verdict(data, full, findings, base),
-        "_models": full, "_data": data,
-    }
+    v = _verdict(data, full, findings, base)
+    return DynoReport(
+        files=[d.name for d in data],
+        settings={d.name: d.valving for d in data},
+        held_out=held_out(data),
+        flipped_polarity=[d.name for d in data if d.flipped],
+        baseline={"model": "force = table(velocity), 36 points", "rmse": base.heldout_rmse,
+                  "rmse_per_file": base.per_file, "ic": base.ic, "residual": evidence},
+        candidates=[{"effects": list(s_.effects), "heldout_rmse": s_.heldout_rmse, "ic": s_.ic} for s_ in scores],
+        findings=findings, channels=checked, conditions=conditions, extension=extension,
+        verdict=v.verdict, noise_N=v.noise_N, where=v.where, models=full, data=data)
 
 
 def _meaning(key: tuple[str, ...]) -> str:
     """Words for a model: each effect's and term's meaning, a channel's or condition's terms said once."""
-    from . import terms
-    from .effects import LIBRARY
-    return " / ".join(terms.signal_meaning(e, ["" if u == "1" else u for u in uses]) if uses is not None
-                      else LIBRARY[e].meaning if e in LIBRARY else terms.meaning(e) for e, uses in grouped(key))
+    return " / ".join(signal_meaning(e, ["" if u == "1" else u for u in uses]) if uses is not None
+                      else LIBRARY[e].meaning if e in LIBRARY else term_meaning(e) for e, uses in grouped(key))

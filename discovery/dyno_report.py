@@ -1,33 +1,28 @@
 """Words and plots for a dyno analysis (`dyno.analyse`)."""
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
-import textwrap
-
-from .dyno import label
-from .report import image_links, save_figure, strip_private
-
-
-def public(result: dict) -> dict:
-    """The JSON part of a dyno result (drops the fitted model objects and internal keys)."""
-    return strip_private(result)
+from .channels import ChannelCheck
+from .dyno import DynoReport, label
+from .images import image_links, save_figure
 
 
-def plots(result: dict, out_dir: str | Path, prefix: str = "discovery_dyno") -> list[Path]:
+def plots(result: DynoReport, out_dir: str | Path, prefix: str = "discovery_dyno") -> list[Path]:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    models, data = result["_models"], result["_data"]
-    best = result["findings"][0]["_key"] if result["findings"] else ()
-    best_label = "\n".join(textwrap.wrap(result["findings"][0]["effect"], 40)) if best else ""
+    models, data = result.models, result.data
+    best = result.findings[0].key if result.findings else ()
+    best_label = "\n".join(textwrap.wrap(result.findings[0].effect, 40)) if best else ""
     made = []
 
     # 1. held-out error of every candidate
-    cands = sorted(result["candidates"], key=lambda c: c["heldout_rmse"])[:25]
+    cands = sorted(result.candidates, key=lambda c: c["heldout_rmse"])[:25]
     fig, ax = plt.subplots(figsize=(8, 0.35 * len(cands) + 1.2))
     names = [textwrap.shorten(label(c["effects"]), 60, placeholder="…") or "baseline (table of v)" for c in cands]
     ax.barh(names, [c["heldout_rmse"] for c in cands], color=["C3" if not c["effects"] else "C0" for c in cands])
@@ -86,42 +81,42 @@ def plots(result: dict, out_dir: str | Path, prefix: str = "discovery_dyno") -> 
     return made
 
 
-def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None = None) -> str:
-    base = result["baseline"]
+def markdown(result: DynoReport, images: list[Path] | None = None, rel_to: Path | None = None) -> str:
+    base = result.baseline
     lines = ["# Damper dyno: what a velocity-only table misses", "", "Files:", ""]
-    for name in result["files"]:
-        conds = ", ".join(f"{k} {v:g}" for k, v in result["conditions"]["per_file"].get(name, {}).items())
-        lines.append(f"- `{name}`: setting `{result['settings'][name]}`" + (f" ({conds})" if conds else "")
-                     + f"; held out {result['held_out'][name]}.")
-    lines += ["", f"Baseline (force = 36-point table of velocity, per setting): held-out RMSE "
-                  f"**{base['rmse']:.1f} N**."]
-    if result["flipped_polarity"]:
+    for name in result.files:
+        conds = ", ".join(f"{k} {v:g}" for k, v in result.conditions["per_file"].get(name, {}).items())
+        lines.append(f"- `{name}`: setting `{result.settings[name]}`" + (f" ({conds})" if conds else "")
+                     + f"; held out {result.held_out[name]}.")
+    lines += ["", (f"Baseline (force = 36-point table of velocity, per setting): held-out RMSE "
+                   f"**{base['rmse']:.1f} N**.")]
+    if result.flipped_polarity:
         lines.append(f"Force polarity was inverted (power generated, not dissipated) in: "
-                     f"{', '.join(result['flipped_polarity'])}; those forces were negated.")
+                     f"{', '.join(result.flipped_polarity)}; those forces were negated.")
     lines += ["", "| model | held-out RMSE [N] | IC |", "|---|---|---|"]
-    for c in sorted(result["candidates"], key=lambda c: c["ic"]):
+    for c in sorted(result.candidates, key=lambda c: c["ic"]):
         lines.append(f"| {label(c['effects']) or 'baseline'} | {c['heldout_rmse']:.1f} | {c['ic']:.0f} |")
     lines.append("")
-    if result["findings"]:
-        f = result["findings"][0]
-        lines.append(f"Best by the information criterion: **{f['effect']}**, held-out gain "
-                     f"{100 * f['gain']:.0f} % (RMSE {f['evidence']['heldout_rmse_N']:.1f} N): "
-                     f"{f['evidence']['meaning']}.")
+    if result.findings:
+        f = result.findings[0]
+        lines.append(f"Best by the information criterion: **{f.effect}**, held-out gain "
+                     f"{100 * f.gain:.0f} % (RMSE {f.evidence['heldout_rmse_N']:.1f} N): "
+                     f"{f.evidence['meaning']}.")
         lines += ["", "| parameter | value | ± 1σ |", "|---|---|---|"]
-        for k, v in f["parameters"].items():
-            shown = f"{v:.4g}" if k not in f["stands_in"] else f"{v:.4g}: {f['stands_in'][k]}"
-            lines.append(f"| {k} | {shown} | {f['uncertainty'][k]:.2g} |")
-        lines += ["", f"Findings (every model that cut the held-out error), ordered {result['findings_order']}:", "",
+        for k, v in f.parameters.items():
+            shown = f"{v:.4g}" if k not in f.stands_in else f"{v:.4g}: {f.stands_in[k]}"
+            lines.append(f"| {k} | {shown} | {f.uncertainty[k]:.2g} |")
+        lines += ["", f"Findings (every model that cut the held-out error), ordered {result.findings_order}:", "",
                   "| finding | held-out gain | ΔIC | parameters |", "|---|---|---|---|"]
-        for x in result["findings"]:
-            flag = " (some stand in for something else)" if x["stands_in"] else ""
-            lines.append(f"| {x['effect']} | {100 * x['gain']:.0f} % | {x['evidence']['delta_ic']:+.0f} | "
-                         f"{x['evidence']['n_params']}{flag} |")
+        for x in result.findings:
+            flag = " (some stand in for something else)" if x.stands_in else ""
+            lines.append(f"| {x.effect} | {100 * x.gain:.0f} % | {x.evidence['delta_ic']:+.0f} | "
+                         f"{x.evidence['n_params']}{flag} |")
     else:
         lines.append("No candidate improves on the baseline on held-out data.")
-    lines += [""] + _channels(result["channels"]) + _conditions(result["conditions"])
-    lines.append(f"Verdict: **{result['verdict']}** (force noise level {result['noise_N']:.1f} N).")
-    where = result.get("where")
+    lines += [""] + _channels(result.channels) + _conditions(result.conditions)
+    lines.append(f"Verdict: **{result.verdict}** (force noise level {result.noise_N:.1f} N).")
+    where = result.where
     if isinstance(where, dict):
         lines.append(f"What the best model leaves is {where['structure_left_over_noise']:.1f}× the noise level: "
                      f"{where['rms_near_reversal_N']:.1f} N RMS near velocity reversal (|v| < 20 % of max), "
@@ -131,15 +126,15 @@ def markdown(result: dict, images: list[Path] | None = None, rel_to: Path | None
     return "\n".join(lines) + "\n"
 
 
-def _channels(ch: dict) -> list[str]:
+def _channels(ch: ChannelCheck) -> list[str]:
     out = []
-    for c, r in ch["checked"].items():
-        out.append(f"- channel `{c}`: r = {r['corr_with_residual']:+.2f} with the residual, "
-                   f"{r['corr_with_force']:+.2f} with the force; as c, c·sign(v), c·v on top of the best model "
-                   f"{100 * r['heldout_gain']:+.0f} % held out.")
-    out += [f"- channel `{c}` not used: {why}." for c, why in ch["skipped"].items()]
-    if ch.get("note"):
-        out.append(f"\nNote: {ch['note']}.")
+    for c, r in ch.checked.items():
+        out.append(f"- channel `{c}`: r = {r.corr_with_residual:+.2f} with the residual, "
+                   f"{r.corr_with_measured:+.2f} with the {ch.measured}; as c, c·sign(v), c·v on top of the best model "
+                   f"{100 * r.heldout_gain:+.0f} % held out.")
+    out += [f"- channel `{c}` not used: {why}." for c, why in ch.skipped.items()]
+    if ch.note:
+        out.append(f"\nNote: {ch.note}.")
     return ["Unused channels:", ""] + out + [""] if out else []
 
 

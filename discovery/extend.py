@@ -11,20 +11,27 @@ simulation per term, with the term switched on at a small probe value, gives its
 sensitivity column d_i = ∂y/∂c_i (the change of every measured channel per unit of
 coefficient). The residual of the best model is regressed on these columns by STLSQ
 (`sparse.select`), fitted on the fitted samples and kept on the held-out ones; the terms
-it keeps are then fitted in full (nonlinear, `discover.fit`) on top of the best model,
-and the result counts only if it cuts the held-out error by `discover.MIN_GAIN` more.
+it keeps are then fitted in full (nonlinear, `fitting.fit`) on top of the best model,
+and the result counts only if it cuts the held-out error by `verdict.MIN_GAIN` more.
 
-Every unused column is also checked alone: its correlation with the held-out residual
-and the held-out gain of using it as a force input (the report names the strongest).
+Every unused column is also checked alone (`channels.check`): its correlation with the
+held-out residual and the held-out gain of using it as a force input.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from drive_sim.plant.config import DATA_TERM_NAMES
+from drive_sim.plant.config import DATA_TERM_NAMES, ForceInput
 
-from .effects import Param
+from . import channels
+from .channels import ChannelCheck
+from .effects import Observed, Param
+from .fitting import Fit, fit, space
+from .problem import Problem, evaluate
 from .sparse import select
+from .verdict import MIN_GAIN, gain
 
 PROBE_FORCE = 0.02
 """Probe size of a force term: this fraction of the static tire load N_eq, as the term's RMS force."""
@@ -35,8 +42,6 @@ TERMS = tuple(n for n in DATA_TERM_NAMES if n != "sign(v)")
 same tanh(v/5 mm/s)): a named cause is named by the library, not found again as a data term."""
 DRUM_ORDERS = (1, 2, 3)
 MAX_TERMS = 3
-SAME_AS_MEASURED = 0.995
-"""A column this correlated with a measured channel is that measurement (a raw copy), not an input."""
 
 
 def _stack(pb, sims: dict[str, np.ndarray]) -> np.ndarray:
@@ -50,7 +55,7 @@ def _phi(name: str, x: np.ndarray, v: np.ndarray, v_eps: float = 0.005) -> np.nd
             "|v|*v": av * v, "x*|v|": x * av, "|v|": av}[name]
 
 
-def _entries(pb, channels: list[str]) -> list[tuple[str, str, float]]:
+def _entries(pb, columns: list[str]) -> list[tuple[str, str, float]]:
     """(entry, run-file path, probe value) of every offered term (a channel's path is its entry)."""
     cur = pb.meas.get("travel")
     x = cur if cur is not None else np.zeros_like(pb.t)
@@ -64,36 +69,21 @@ def _entries(pb, channels: list[str]) -> list[tuple[str, str, float]]:
         for k in DRUM_ORDERS:
             out.append((f"data:drum_order:{k}", f"effects.road_harmonics.c{k}_m", PROBE_HEIGHT_M))
             out.append((f"data:drum_order:{k}", f"effects.road_harmonics.s{k}_m", PROBE_HEIGHT_M))
-    for c in channels:
+    for c in columns:
         col = pb.columns[c]
         rms = float(np.sqrt(np.mean(col ** 2))) or 1.0
         out.append((f"channel:{c}", f"channel:{c}", PROBE_FORCE * n_eq / rms))
     return out
 
 
-def usable_channels(pb) -> tuple[list[str], dict[str, str]]:
+def usable_channels(pb: Problem) -> tuple[list[str], dict[str, str]]:
     """Unused columns worth checking, and those left out with the reason."""
-    keep, skipped = [], {}
-    for c in pb.unused:
-        col = pb.columns[c]
-        if np.ptp(col) == 0.0:
-            skipped[c] = "constant"
-            continue
-        same = [k for k, m in pb.meas.items() if abs(float(np.corrcoef(col, m)[0, 1])) > SAME_AS_MEASURED]
-        if same:
-            skipped[c] = f"a copy of the measured {same[0]} (|r| > {SAME_AS_MEASURED})"
-            continue
-        keep.append(c)
-    return keep, skipped
+    return channels.usable([{c: pb.columns[c] for c in pb.unused}], [pb.meas])
 
 
-def sensitivities(pb, current, obs, entries) -> np.ndarray:
+def sensitivities(pb: Problem, current: Fit, obs: Observed, entries) -> np.ndarray:
     """Columns ∂y/∂c of the stacked, scaled channels for each entry, around the `current` fit."""
-    from drive_sim.plant.config import ForceInput
-
-    from .discover import _space, evaluate
-
-    run0 = _space(pb, current.effects, obs, None, current.values, current.forms)[2]({})
+    run0 = space(pb, current.effects, obs, None, current.values, current.forms)[2]({})
     y0 = _stack(pb, current.evaluation.sim)
     cols = []
     for entry, path, eps in entries:
@@ -112,49 +102,56 @@ def _masks(pb) -> tuple[np.ndarray, np.ndarray]:
     return np.tile(pb.train, k), np.tile(pb.test, k)
 
 
-def channel_report(pb, current, obs, D: np.ndarray | None = None, entries=None) -> dict:
-    """Every unused column against the held-out residual: correlation, and the gain of using it as a force."""
+CONSEQUENCE = "an accelerometer, a load cell in the load path"
+"""Channels of a run that respond to the motion rather than drive it."""
+
+
+def channel_check(pb: Problem, current: Fit, obs: Observed, D: np.ndarray | None = None,
+                  entries=None) -> ChannelCheck:
+    """Every unused column against the held-out residual of `current`: correlation, and the gain of
+    using it as a force, from its sensitivity column (`D`, `entries`: those `extend` already made)."""
     keep, skipped = usable_channels(pb)
-    out = {"checked": {}, "skipped": skipped, "strongest": None, "strongest_gain": 0.0}
-    cur = current
-    if not keep or cur is None:
-        return out
+    key = next(iter(pb.meas))
+    if not keep:
+        return ChannelCheck(key, skipped=skipped)
     if D is None:
         entries = [e for e in _entries(pb, keep) if e[0].startswith("channel:")]
-        D = sensitivities(pb, cur, obs, entries)
-    y = np.concatenate([(pb.meas[k] - cur.evaluation.sim[k]) / pb.scale[k] for k in pb.meas])
+        D = sensitivities(pb, current, obs, entries)
+    y = np.concatenate([(pb.meas[k] - current.evaluation.sim[k]) / pb.scale[k] for k in pb.meas])
     tr, te = _masks(pb)
     base = float(np.sqrt(np.mean(y[te] ** 2)))
-    key = next(iter(pb.meas))
-    r_key = (pb.meas[key] - cur.evaluation.sim[key])[pb.test]
-    for j, (entry, _, _) in enumerate(entries):
-        if not entry.startswith("channel:"):
-            continue
-        c = entry[len("channel:"):]
-        d = D[:, j]
+    column = {entry: j for j, (entry, _, _) in enumerate(entries)}
+
+    def gain_of(c: str) -> tuple[float, list[str]]:
+        d = D[:, column[f"channel:{c}"]]
         den = float(d[tr] @ d[tr])
         a = float(d[tr] @ y[tr]) / den if den > 0 else 0.0
-        after = float(np.sqrt(np.mean((y[te] - a * d[te]) ** 2)))
-        corr = float(np.corrcoef(r_key, pb.columns[c][pb.test])[0, 1]) if np.std(pb.columns[c][pb.test]) > 0 else 0.0
-        out["checked"][c] = {"corr_with_heldout_residual": corr, "heldout_gain_as_force": 1 - after / base,
-                             "gain_N_per_unit": a}
-    if out["checked"]:
-        c = max(out["checked"], key=lambda k: out["checked"][k]["heldout_gain_as_force"])
-        out["strongest"], out["strongest_gain"] = c, out["checked"][c]["heldout_gain_as_force"]
-    return out
+        return gain(float(np.sqrt(np.mean((y[te] - a * d[te]) ** 2))), base), [f"channel:{c}"]
+
+    residual = (pb.meas[key] - current.evaluation.sim[key])[pb.test]
+    return channels.check(keep, skipped, lambda c: pb.columns[c][pb.test], residual, key, pb.meas[key][pb.test],
+                          gain_of, CONSEQUENCE)
 
 
-def extend(pb, current, obs, max_nfev: int = 30) -> dict:
-    """Propose terms by STLSQ over the sensitivities, fit the kept ones in full; report the channels too."""
-    from .discover import MIN_GAIN, fit
+@dataclass
+class Extension:
+    """What `extend` proposed on top of a model: the fit of the kept terms (None: none kept), the
+    step's report, and the channel check against the same model."""
 
+    fit: Fit | None
+    report: dict
+    channels: ChannelCheck
+
+
+def extend(pb: Problem, current: Fit, obs: Observed, max_nfev: int = 30) -> Extension:
+    """Propose terms by STLSQ over the sensitivities, fit the kept ones in full; check the channels too."""
     keep, _ = usable_channels(pb)
     entries = _entries(pb, keep)
     D = sensitivities(pb, current, obs, entries)
     y = np.concatenate([(pb.meas[k] - current.evaluation.sim[k]) / pb.scale[k] for k in pb.meas])
     tr, te = _masks(pb)
     sp = select(D, y, tr, te, min_gain=MIN_GAIN, max_terms=MAX_TERMS)
-    channels = channel_report(pb, current, obs, D, entries)
+    checked = channel_check(pb, current, obs, D, entries)
     chosen: dict[str, list[tuple[str, float, float]]] = {}
     for j in sp.support:
         entry, path, eps = entries[j]
@@ -163,7 +160,7 @@ def extend(pb, current, obs, max_nfev: int = 30) -> dict:
               "linear_heldout_gain": sp.gain,
               "path": [{"terms": sorted({entries[j][0] for j in s}), "heldout_cost": c} for s, c in sp.path]}
     if not chosen:
-        return {"fit": None, "report": report, "channels": channels}
+        return Extension(None, report, checked)
     hints = {}
     n_forces = len(pb.run.forces) + sum(1 for e in current.effects if e.startswith("channel:"))
     for entry, parts in chosen.items():
@@ -185,5 +182,5 @@ def extend(pb, current, obs, max_nfev: int = 30) -> dict:
     f = fit(pb, tuple(chosen), obs, max_nfev, hints=hints, held=current)
     report["terms"] = {k: v for k, v in f.values.items() if k not in current.values}
     report["on_top_of"] = current.name or "baseline"
-    report["heldout_gain"] = 1 - f.test_cost / current.test_cost
-    return {"fit": f, "report": report, "channels": channels}
+    report["heldout_gain"] = gain(f.test_cost, current.test_cost)
+    return Extension(f, report, checked)

@@ -18,14 +18,21 @@ from pathlib import Path
 
 import numpy as np
 
+from drive_sim.plant.config import RunConfig
+
+from . import dyno, dyno_report
+from .discover import discover
+from .images import save_figure
+from .problem import make_problem
+from .report import assemble, plots
+from .synthetic import make_case
+
 
 def _runs(out: Path) -> list[Path]:
-    from drive_sim.plant.config import RunConfig
-
-    from .discover import discover, make_problem
-    from .report import assemble, plots
-    from .synthetic import make_case
-    from .truth.suite import independent_suite, make_independent
+    from .truth.suite import (  # the independent simulator, only here
+        independent_suite,
+        make_independent,
+    )
 
     made = []
     for stem, case in (("bump_stop", make_case("bump_stop", 1012, duration_s=10.0, rate_hz=1000.0)),
@@ -34,14 +41,14 @@ def _runs(out: Path) -> list[Path]:
         res = discover(pb)
         pb.path = stem
         made += plots(assemble([(pb, res)], "synthetic"), out, prefix="discovery_run_")
-        print(f"{stem}: {res['verdict']} {[f.name for f in res['ranked'][:2]]} truth {case.truth}", file=sys.stderr)
+        print(f"{stem}: {res.verdict} {[f.name for f in res.ranked[:2]]} truth {case.truth}", file=sys.stderr)
     spec, seed = next((s, n) for s, n in independent_suite() if s.name == "ring enveloping")
     case = make_independent(spec, seed)
     pb = make_problem(case.recording(), RunConfig.model_validate(case.run))
     res = discover(pb)
     pb.path = "ring"
     made += plots(assemble([(pb, res)], "independent"), out, prefix="discovery_run_")
-    made.append(_effective_road(case, res["ranked"][0], out))
+    made.append(_effective_road(case, res.ranked[0], out))
     return made
 
 
@@ -53,7 +60,6 @@ def _effective_road(case, best, out: Path) -> Path:
 
     from drive_sim.plant.road import effective_road
 
-    from .report import save_figure
     from .truth.model import ring_envelope
 
     radius = case.run["drum"]["radius_m"]
@@ -82,16 +88,14 @@ def _effective_road(case, best, out: Path) -> Path:
 
 
 def _dyno(out: Path, shared: Path) -> list[Path]:
-    from . import dyno, dyno_report
-
     paths = sorted(glob.glob(str(shared / "data" / "damper_dyno" / "*.csv")))
     if not paths:
         print(f"no dyno recordings under {shared}: dyno figures left as they are", file=sys.stderr)
         return []
     res = dyno.analyse(paths)
-    print(f"dyno: baseline {res['baseline']['rmse']:.2f} N, best {res['findings'][0]['effect']} "
-          f"{res['findings'][0]['evidence']['heldout_rmse_N']:.2f} N, gain {res['findings'][0]['gain']:.3f}",
-          file=sys.stderr)
+    best = res.findings[0]
+    print(f"dyno: baseline {res.baseline['rmse']:.2f} N, best {best.effect} "
+          f"{best.evidence['heldout_rmse_N']:.2f} N, gain {best.gain:.3f}", file=sys.stderr)
     return dyno_report.plots(res, out)
 
 
@@ -99,8 +103,6 @@ def _per_class(out: Path, cases_json: Path) -> Path:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from .report import save_figure
 
     rows = json.loads(cases_json.read_text())["independent"]
     fig, ax = plt.subplots(figsize=(10, 0.32 * len(rows) + 1.0))

@@ -25,6 +25,7 @@ from .effects import (
     OIL_COOLING_W_PER_K,
     OIL_HEAT_CAPACITY_J_PER_K,
 )
+from .io import Recording
 
 SPEEDS_KMH = (12.0, 18.0, 20.0, 25.0, 35.0, 40.0, 45.0)
 NULL, RUNOUT, OBSTACLE = "none", "drum_runout", "unlisted_obstacle"
@@ -68,7 +69,6 @@ class Case:
         return csv_path, run_path
 
     def recording(self):
-        from .io import Recording
         t_ns = np.round(self.t * 1e9).astype(np.int64)
         return Recording(f"synthetic:{self.hidden}:{self.seed}", "run", t_ns, dict(self.channels))
 

@@ -68,14 +68,14 @@ def test_gas_force_found_across_files_held_out(tmp_path):
     paths = [_write_dyno(tmp_path / f"t1_2_2_9_9_s5_n6_{psi}psi.csv", a_gas=6e-5, psi=psi, cycles=6, seed=i)
              for i, psi in enumerate((50, 100, 150))]
     res = dyno.analyse(paths)
-    best = res["findings"][0]
-    assert "gas_spring" in best["effects"]
-    assert best["parameters"]["A_gas_m2@2_2_9_9"] == pytest.approx(6e-5, rel=0.1)
-    assert best["gain"] > 0.5
-    assert res["verdict"] == "explained"  # the hidden gas force is all there was: noise is left
+    best = res.findings[0]
+    assert "gas_spring" in best.effects
+    assert best.parameters["A_gas_m2@2_2_9_9"] == pytest.approx(6e-5, rel=0.1)
+    assert best.gain > 0.5
+    assert res.verdict == "explained"  # the hidden gas force is all there was: noise is left
     # no lag was hidden: the lag-only candidate must not beat the gas force
-    lag = next(c for c in res["candidates"] if c["effects"] == ["damper_compliance"])
-    gas = next(c for c in res["candidates"] if c["effects"] == ["gas_spring"])
+    lag = next(c for c in res.candidates if c["effects"] == ["damper_compliance"])
+    gas = next(c for c in res.candidates if c["effects"] == ["gas_spring"])
     assert gas["heldout_rmse"] < lag["heldout_rmse"]
 
 
@@ -87,9 +87,9 @@ def test_real_dyno_recordings_show_a_force_lag(dyno_dir):
     if not all(p.exists() for p in paths):
         pytest.skip(f"expected dyno files {names} in {dyno_dir}")
     res = dyno.analyse(paths)
-    best = res["findings"][0]
-    assert {"damper_compliance", "sensor_lag"} & set(best["effects"])
-    assert best["gain"] > 0.3
-    lag = best["parameters"].get("tau_s@1_1_18_18", best["parameters"].get("delay_s@1_1_18_18"))
+    best = res.findings[0]
+    assert {"damper_compliance", "sensor_lag"} & set(best.effects)
+    assert best.gain > 0.3
+    lag = best.parameters.get("tau_s@1_1_18_18", best.parameters.get("delay_s@1_1_18_18"))
     assert 0.005 < lag < 0.06
-    assert res["verdict"] in ("explained", "unexplained")  # the table alone is not at noise level
+    assert res.verdict in ("explained", "unexplained")  # the table alone is not at noise level

@@ -58,16 +58,16 @@ def test_a_sidecar_condition_is_tried_as_a_per_file_constant_and_listed(tmp_path
     (tmp_path / "conditions.yaml").write_text("files:\n" + "".join(
         f"  f{int(T)}.csv: {{setting: band, band_tension_lbf: {T}, frequency_Hz: 2}}\n" for T in tensions))
     res = dyno.analyse(paths, candidates=("coulomb_friction",))
-    cond = res["conditions"]
+    cond = res.conditions
     assert cond["per_file"]["f20.csv"] == {"band_tension_lbf": 20.0, "frequency_Hz": 2.0}
     assert "frequency_Hz" in cond["skipped"] and "table already carries it" in cond["skipped"]["frequency_Hz"]
     checked = cond["checked"]["band_tension_lbf"]
     assert checked["proportional"]["heldout_gain"] > 0.8
     assert isinstance(checked["additive"], dict)  # every fold is fitted on two tensions
-    best = res["findings"][0]
-    assert any(e.startswith("condition:band_tension_lbf") for e in best["effects"]) and best["gain"] > 0.8
-    assert best["effect"].count("band_tension_lbf") == 1
-    assert "test condition 'band_tension_lbf'" in best["evidence"]["meaning"]
+    best = res.findings[0]
+    assert any(e.startswith("condition:band_tension_lbf") for e in best.effects) and best.gain > 0.8
+    assert best.effect.count("band_tension_lbf") == 1
+    assert "test condition 'band_tension_lbf'" in best.evidence["meaning"]
     md = dyno_report.markdown(res)
     assert "`f20.csv`: setting `band` (band_tension_lbf 20, frequency_Hz 2)" in md
     assert "condition `band_tension_lbf`: table proportional to it" in md
@@ -79,8 +79,8 @@ def test_two_files_cannot_fit_an_additive_condition_term_and_say_so(tmp_path):
         "files:\n  f20.csv: {setting: band, band_tension_lbf: 20, oil_C: 40}\n"
         "  f40.csv: {setting: band, band_tension_lbf: 40}\n")
     res = dyno.analyse(paths, candidates=("coulomb_friction",))
-    assert res["conditions"]["skipped"] == {"oil_C": "not given for every file"}
-    checked = res["conditions"]["checked"]["band_tension_lbf"]
+    assert res.conditions["skipped"] == {"oil_C": "not given for every file"}
+    checked = res.conditions["checked"]["band_tension_lbf"]
     assert checked["additive"].startswith("not tried")
     assert checked["proportional"]["heldout_gain"] > 0.8
 
@@ -95,10 +95,10 @@ def test_a_channel_finding_is_labelled_once_per_channel():
 def test_a_channel_that_follows_the_force_is_reported_as_a_possible_consequence(tmp_path):
     p = _sine_dyno(tmp_path / "r.csv", reaction=True, cycles=6)
     res = dyno.analyse([p], candidates=("coulomb_friction",))
-    ch = res["channels"]
-    assert ch["checked"]["reaction (N)"]["corr_with_force"] < -0.9
-    assert "consequence" in ch["note"] and "reaction (N) correlates with the force itself" in ch["note"]
-    labels = [f["effect"] for f in res["findings"]]
+    ch = res.channels
+    assert ch.measured == "force" and ch.checked["reaction (N)"].corr_with_measured < -0.9
+    assert "consequence" in ch.note and "reaction (N) correlates with the force itself" in ch.note
+    labels = [f.effect for f in res.findings]
     assert all(lab.count("reaction (N)") <= 1 for lab in labels)
     assert "consequence" in dyno_report.markdown(res)
 
@@ -108,15 +108,15 @@ def test_findings_follow_the_stated_order_and_a_wrong_signed_stiffness_stands_in
     the gain is real, the value is no gas spring's and the report says so."""
     p = _sine_dyno(tmp_path / "neg.csv", k_x=-3e4, cycles=8)
     res = dyno.analyse([p], candidates=("gas_spring", "coulomb_friction"))
-    assert "information criterion" in res["findings_order"]
-    ics = [f["evidence"]["ic"] for f in res["findings"]]
+    assert "information criterion" in res.findings_order
+    ics = [f.evidence["ic"] for f in res.findings]
     assert ics == sorted(ics)
-    gas = next(f for f in res["findings"] if f["effects"] == ["gas_spring"])
-    key = next(k for k in gas["parameters"] if k.startswith("k_gas_N_per_m@"))
-    assert gas["parameters"][key] == pytest.approx(-3e4, rel=0.1)
-    assert "stands in for something else" in gas["stands_in"][key]
+    gas = next(f for f in res.findings if f.effects == ["gas_spring"])
+    key = next(k for k in gas.parameters if k.startswith("k_gas_N_per_m@"))
+    assert gas.parameters[key] == pytest.approx(-3e4, rel=0.1)
+    assert "stands in for something else" in gas.stands_in[key]
     md = dyno_report.markdown(res)
-    assert "stands in for something else" in md and res["findings_order"] in md
+    assert "stands in for something else" in md and res.findings_order in md
 
 
 @pytest.mark.parametrize("value, std, flagged", [(-5e5, 1e4, True), (-1.0, 10.0, False), (5e5, 1e4, False)])
@@ -127,7 +127,7 @@ def test_stand_in_only_for_a_wrong_sign_beyond_its_uncertainty(value, std, flagg
 
 def test_image_links_are_relative_to_the_report_however_the_paths_are_spelled(tmp_path, monkeypatch):
     """`--plots` given absolute and `--report` relative (or the other way) must not break the report."""
-    from discovery.report import image_links
+    from discovery.images import image_links
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "out" / "plots").mkdir(parents=True)

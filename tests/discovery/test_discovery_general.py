@@ -10,8 +10,9 @@ import pytest
 
 from discovery import dyno
 from discovery.cli import main
-from discovery.discover import discover, make_problem
+from discovery.discover import discover
 from discovery.io import read_recording
+from discovery.problem import make_problem
 from discovery.sparse import select
 from drive_sim.plant.config import RunConfig
 from drive_sim.plant.simulate import MeasuredInputs, simulate
@@ -66,12 +67,12 @@ def test_base_excited_run_with_a_free_force_gain_names_the_friction(tmp_path):
     pb = make_problem(read_recording(p, kind="run"), run)
     assert pb.period_s is None and pb.train.any() and pb.test.any() and not (pb.train & pb.test).any()
     res = discover(pb, candidates=["coulomb_friction", "gas_spring", "sensor_lag"])
-    top = res["ranked"][0]
+    top = res.ranked[0]
     assert top.effects[0] == "coulomb_friction"
     assert top.values["forces.0.gain_N"] == pytest.approx(1.5, rel=0.15)
     assert top.values["effects.coulomb_friction.F_c_N"] == pytest.approx(25.0, rel=0.3)
     # the unused temperature column was checked against the residual
-    assert "coil_temp_C" in res["channels"]["checked"]
+    assert "coil_temp_C" in res.channels.checked
 
 
 def test_base_run_naming_a_missing_column_exits_2(tmp_path, capsys):
@@ -105,10 +106,10 @@ def test_white_noise_dyno_is_held_out_in_blocks_of_time_and_the_voltage_is_named
     d = dyno.prepare(read_recording(p))
     assert not d.periodic and np.unique(d.cycle).size == dyno.TIME_BLOCKS
     res = dyno.analyse([p], candidates=("coulomb_friction", "damper_compliance"))
-    assert res["held_out"]["mr.csv"].startswith("blocks of time")
-    assert res["channels"]["strongest"] == "coil_V"
-    assert res["channels"]["strongest_gain"] > 0.5
-    assert any(f["effect"].count("channel:coil_V") == 1 for f in res["findings"])
+    assert res.held_out["mr.csv"].startswith("blocks of time")
+    assert res.channels.strongest == "coil_V"
+    assert res.channels.strongest_gain > 0.5
+    assert any(f.effect.count("channel:coil_V") == 1 for f in res.findings)
 
 
 def test_sidecar_conditions_set_the_setting_and_gas_pressure(tmp_path):
@@ -152,7 +153,7 @@ def _independent(name: str, candidates: tuple[str, ...]):
     assert spec in SPECS
     case = make_independent(spec, seed)
     res = discover(make_problem(case.recording(), RunConfig.model_validate(case.run)), candidates=candidates)
-    top = res["ranked"][0] if res["ranked"] else None
+    top = res.ranked[0] if res.ranked else None
     return case, res, top
 
 
@@ -162,8 +163,8 @@ def test_independent_truth_ring_enveloping_is_named_tire_enveloping():
     road filter, not that ring: it must still be the one named, and leave noise."""
     case, res, top = _independent("ring enveloping", ("tire_enveloping", "sensor_lag", "tire_damping",
                                                       "damper_compliance"))
-    assert case.correct(res["verdict"], top.effects), [(f.name, f.test_cost) for f in res["ranked"]]
-    assert top.effects == ("tire_enveloping",) and res["verdict"] == "explained"
+    assert case.correct(res.verdict, top.effects), [(f.name, f.test_cost) for f in res.ranked]
+    assert top.effects == ("tire_enveloping",) and res.verdict == "explained"
     assert top.forms == {}  # the ring form, not the ray tire
     # the ring's radius is not the candidate's (a footprint takes part of it), but of its order
     assert 0.3 * case.truth["hidden"]["ring_enveloping"]["radius_m"] < \
@@ -175,7 +176,7 @@ def test_independent_truth_two_hidden_effects_are_both_named():
     little, but what it leaves is friction, and the held-out test on the remainder names it too."""
     case, res, top = _independent("friction + air spring", ("gas_spring", "coulomb_friction", "bump_stop",
                                                             "damper_compliance"))
-    assert set(top.effects) == {"gas_spring", "coulomb_friction"}, [(f.name, f.test_cost) for f in res["ranked"]]
-    assert case.correct(res["verdict"], top.effects)
-    single = next(f for f in res["fits"] if f.effects == ("gas_spring",))
+    assert set(top.effects) == {"gas_spring", "coulomb_friction"}, [(f.name, f.test_cost) for f in res.ranked]
+    assert case.correct(res.verdict, top.effects)
+    single = next(f for f in res.fits if f.effects == ("gas_spring",))
     assert top.test_cost < single.test_cost
