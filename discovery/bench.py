@@ -48,9 +48,8 @@ def run_case(hidden: str, seed: int, duration_s: float, rate_hz: float | None) -
 
 
 def run_independent(spec, seed: int) -> dict:
-    from .truth.suite import (
-        make_independent,  # the independent simulator, only for its suite
-    )
+    # the independent simulator is loaded only when its suite runs
+    from .truth.suite import make_independent
 
     case = make_independent(spec, seed)
     t0, c0 = time.perf_counter(), time.process_time()

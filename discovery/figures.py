@@ -29,10 +29,8 @@ from .synthetic import make_case
 
 
 def _runs(out: Path) -> list[Path]:
-    from .truth.suite import (  # the independent simulator, only here
-        independent_suite,
-        make_independent,
-    )
+    # the independent simulator is loaded only for its figures
+    from .truth.suite import independent_suite, make_independent
 
     made = []
     for stem, case in (("bump_stop", make_case("bump_stop", 1012, duration_s=10.0, rate_hz=1000.0)),
