@@ -128,7 +128,7 @@ def elliptic_cams(s: np.ndarray, w: np.ndarray, a: float, b: float, c: float, sp
     half = int(a / ds)
     xs = np.arange(-half, half + 1) * ds
     env = _highest_contact(w, b * (1 - np.clip(1 - np.abs(xs / a) ** c, 0, 1) ** (1 / c)))
-    shift = int(round(0.5 * spacing / ds))
+    shift = round(0.5 * spacing / ds)
     return 0.5 * (np.roll(env, shift) + np.roll(env, -shift))
 
 

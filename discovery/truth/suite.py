@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..io import Recording
 from .model import Truth, simulate_truth
 
 QUARTER_CAR = {"type": "quarter_car", "m1_kg": 15.0, "m2_kg": 2.5, "spring": {"k_N_per_m": 30000.0},
@@ -122,7 +123,6 @@ class IndependentCase:
     truth: dict
 
     def recording(self):
-        from ..io import Recording
         return Recording(f"truth:{self.spec.name}:{self.seed}", "run", np.round(self.t * 1e9).astype(np.int64),
                          dict(self.channels))
 
