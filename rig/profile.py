@@ -15,7 +15,10 @@ Anything else gets exception 02 (illegal data address).
 
 Each field carries a `role`, the quantity of the drive model it shows, and a
 `status` (known or assumed), so that a technician can correct the map against
-the real drive in YAML without touching code.
+the real drive in YAML without touching code. A field marked `emulator_only` was
+invented for the emulated drive: on a real drive its register may be another
+parameter, so the program refuses to write it there (`networks.drive_map`)
+until `camdrum probe` has checked it and the mark is removed.
 """
 from __future__ import annotations
 
@@ -90,7 +93,15 @@ class RegisterField(_Strict):
     min: float | None = None
     max: float | None = None
     status: Literal["known", "assumed"]
+    emulator_only: bool = False
+    """Invented for the emulated drive, not from the drive's documentation: never written to a real drive."""
     description: str = ""
+
+    @model_validator(mode="after")
+    def _emulator_only_is_assumed(self) -> RegisterField:
+        if self.emulator_only and self.status == "known":
+            raise ValueError(f"{self.name}: a `known` field cannot be `emulator_only` (drop one of them)")
+        return self
 
     @property
     def words(self) -> int:

@@ -50,16 +50,18 @@ fields:
   - {name: FREQ_SET,   adi: 124, role: setpoint_hz,   type: int16,  scale: 10,   unit: Hz, access: read-write, min: -80, max: 80, status: known, description: input frequency setpoint}
   - {name: FREQ_OUT,   adi: 125, role: output_hz,     type: int16,  scale: 10,   unit: Hz, status: known, description: stator (actual) frequency}
   - {name: CTRL_FREQ,  adi: 195, role: control_hz,    type: int16,  scale: 10,   unit: Hz, status: known, description: control frequency (read-only)}
-  # Unknown in the public manual: ADIs chosen in an unused range. Correct them here.
-  - {name: PRESET_1,   adi: 140, role: preset_1,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed}
-  - {name: PRESET_2,   adi: 141, role: preset_2,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed}
-  - {name: PRESET_3,   adi: 142, role: preset_3,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed}
-  - {name: PRESET_4,   adi: 143, role: preset_4,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed}
-  - {name: PRESET_5,   adi: 144, role: preset_5,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed}
-  - {name: PRESET_6,   adi: 145, role: preset_6,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed}
-  - {name: PRESET_7,   adi: 146, role: preset_7,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed}
-  - {name: PRESET_SEL, adi: 147, role: preset_select, type: uint16, access: read-write, min: 0, max: 7, status: assumed, description: "0 input setpoint, 1..7 preset n"}
-  - {name: ACC_TIME,   adi: 148, role: accel_s,       type: uint16, scale: 10, unit: s, access: read-write, min: 0.1, max: 600, status: assumed, description: seconds per 50 Hz up}
-  - {name: DEC_TIME,   adi: 149, role: decel_s,       type: uint16, scale: 10, unit: s, access: read-write, min: 0.1, max: 600, status: assumed, description: seconds per 50 Hz down}
-  - {name: FAULT,      adi: 150, role: fault_code,    type: uint16, status: assumed, description: "active fault code, 0 none"}
-  - {name: FAULT_RST,  adi: 151, role: fault_reset,   type: uint16, access: read-write, min: 0, max: 1, status: assumed, description: write 1 to reset}
+  # Not in the manual: ADIs 140-151 were invented for the emulator and lie inside the range the
+  # real drive's ADIs use (20-195), so on a real drive they may be other parameters. emulator_only:
+  # the program never writes them to a real drive. Check them with `camdrum probe`, then correct them here.
+  - {name: PRESET_1,   adi: 140, role: preset_1,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed, emulator_only: true}
+  - {name: PRESET_2,   adi: 141, role: preset_2,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed, emulator_only: true}
+  - {name: PRESET_3,   adi: 142, role: preset_3,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed, emulator_only: true}
+  - {name: PRESET_4,   adi: 143, role: preset_4,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed, emulator_only: true}
+  - {name: PRESET_5,   adi: 144, role: preset_5,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed, emulator_only: true}
+  - {name: PRESET_6,   adi: 145, role: preset_6,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed, emulator_only: true}
+  - {name: PRESET_7,   adi: 146, role: preset_7,      type: int16,  scale: 10, unit: Hz, access: read-write, min: 0, max: 80, status: assumed, emulator_only: true}
+  - {name: PRESET_SEL, adi: 147, role: preset_select, type: uint16, access: read-write, min: 0, max: 7, status: assumed, emulator_only: true, description: "0 input setpoint, 1..7 preset n"}
+  - {name: ACC_TIME,   adi: 148, role: accel_s,       type: uint16, scale: 10, unit: s, access: read-write, min: 0.1, max: 600, status: assumed, emulator_only: true, description: seconds per 50 Hz up}
+  - {name: DEC_TIME,   adi: 149, role: decel_s,       type: uint16, scale: 10, unit: s, access: read-write, min: 0.1, max: 600, status: assumed, emulator_only: true, description: seconds per 50 Hz down}
+  - {name: FAULT,      adi: 150, role: fault_code,    type: uint16, status: assumed, emulator_only: true, description: "active fault code, 0 none"}
+  - {name: FAULT_RST,  adi: 151, role: fault_reset,   type: uint16, access: read-write, min: 0, max: 1, status: assumed, emulator_only: true, description: write 1 to reset}

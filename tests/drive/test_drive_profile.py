@@ -61,7 +61,8 @@ def test_load_by_path_equals_load_by_name(tmp_path):
     "old, new, field, line_of",
     [
         ("adi: 125", "adi: 124", "fields.11", "FREQ_OUT"),             # two fields on one ADI
-        ("type: uint16, status: assumed, description: \"active", "type: uint17, status: assumed, description: \"active",
+        ("type: uint16, status: assumed, emulator_only: true, description: \"active",
+         "type: uint17, status: assumed, emulator_only: true, description: \"active",
          "fields.23.type", "name: FAULT,"),
         ("  stride: 4", "  stride: 0", "addressing.stride", "stride: 0"),
         ("  stop: 0\n", "", "command.stop", "style: value"),
