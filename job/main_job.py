@@ -352,17 +352,19 @@ def build_session(program: str | TestProgram = "demo", *, profile: str = "nfo-si
                   trace: str | Path | None = None, actions: list[Action] | None = None,
                   faults: FaultConfig | None = None, plant_step_ms: float | None = None,
                   watchdog_ms: int = 1000, verbose: bool = False, tags: TagTable | None = None,
-                  paced: bool = False, rotations: str | None = None) -> Session:
+                  paced: bool = False, rotations: str | None = None, emulated_drive: bool = False) -> Session:
     """Build the PLC, its program and what it drives; nothing runs until `step()`.
 
     `port` (a real drive on a serial device) implies real time and no emulated drive.
     `paced` keeps the in-process link but runs on the real clock (an HMI on the
     embedded bench); `realtime` goes over a pty pair to the drive's RTU server.
     `rotations` names HSC1's source (`job.rotation_source`): by default the
-    plant's drum with the emulated drive, and none with a real one.
+    plant's drum with the emulated drive, and none with a real one. On `port` the
+    profile's emulator_only fields are refused, unless `emulated_drive` says the far end is `camdrum drive`.
     """
     test_program = program if isinstance(program, TestProgram) else load_program(program)
     prof = load_profile(profile)
+    dmap = DriveMap.from_profile(prof, real_drive=port is not None and not emulated_drive)  # before the port opens
     tags = tags or TagTable.load(tags_path())
     cycle_ns = round(cycle_ms * 1e6)
     realtime = realtime or port is not None
@@ -401,7 +403,6 @@ def build_session(program: str | TestProgram = "demo", *, profile: str = "nfo-si
         link = SerialLink(pair.path, LineSettings())
         closers += [pair.close, lambda: thread.join(timeout=2), stop.set, link.close]
     mb_port = Port(link)
-    dmap = DriveMap.from_profile(prof)
     prog = build_program(dmap, mb_port, test_program)
     try:  # a rotation source or an action (an ActionError is a ValueError) refused: close what is open
         source = make_source(rotations, emulated=drive_plant is not None,
@@ -445,6 +446,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="what turns behind the emulated drive: the suspension-on-drum model (default) or the stand-in")
     p.add_argument("--realtime", action="store_true", help="real time over a linked pty pair")
     p.add_argument("--port", help="a real drive on this serial device (real time only)")
+    p.add_argument("--emulated-drive", action="store_true",
+                   help="the drive on --port is the emulator (`camdrum drive`): allow the profile's emulator_only fields")
     p.add_argument("--rotations", metavar="SOURCE",
                    help=f"what feeds HSC1: {SPEC_HELP}; default plant, or none with --port")
     p.add_argument("--cycle-ms", type=float, default=10.0, help="PLC cycle time [ms] (virtual, or the minimum in real time)")
@@ -599,7 +602,8 @@ def main(argv: list[str]) -> int:
         session = build_session(program, profile=args.profile, plant=args.plant, cycle_ms=args.cycle_ms,
                                 plant_step_ms=args.plant_step_ms, realtime=args.realtime, port=args.port, trace=trace,
                                 actions=actions or None, verbose=not args.quiet, tags=tags, rotations=args.rotations,
-                                paced=comm_cli.requested(args))   # clients watch it live: real time
+                                paced=comm_cli.requested(args),   # clients watch it live: real time
+                                emulated_drive=args.emulated_drive)
     except (ProgramFileError, DriveConfigError, ActionError, PLCError, ValueError) as exc:
         print(f"camdrum run: {exc}", file=sys.stderr)
         return 2

@@ -4,6 +4,10 @@ In the LAD program these are the constants wired to DATA_ADDR and DATA_LEN and t
 values written for "bus mode", "run" and "stop". Here they come from the drive
 profile (rig/profiles/*.yaml), so correcting the register map in YAML
 corrects the program too.
+
+On a real drive (`camdrum run --port`) the map refuses, before anything is written,
+a profile whose written fields are `emulator_only`: registers invented for the
+emulated drive may be other parameters on the real one.
 """
 from __future__ import annotations
 
@@ -49,6 +53,10 @@ READ_CYCLE: tuple[tuple[str, tuple[Role, ...]], ...] = (
 )
 
 
+class EmulatorOnlyError(ValueError):
+    """The program would write a field the profile marks `emulator_only` to a real drive."""
+
+
 @dataclass(frozen=True)
 class DriveMap:
     profile: Profile
@@ -68,7 +76,8 @@ class DriveMap:
     stop_value: int
 
     @classmethod
-    def from_profile(cls, profile: Profile, slave_id: int = 1) -> "DriveMap":
+    def from_profile(cls, profile: Profile, slave_id: int = 1, real_drive: bool = False) -> "DriveMap":
+        """The map of `profile`; with `real_drive`, EmulatorOnlyError if the program would write an emulator-only field."""
         def param(role: Role) -> Param | None:
             f = profile.field(role)
             return None if f is None else Param(f, profile.s7_data_addr(f))
@@ -86,10 +95,36 @@ class DriveMap:
         if fault_reset is None and cmd.style == "bits":
             # A rising edge of the reset bit, with the run bits off (the drive is stopped after initialising).
             fault_reset, reset_value = param(Role.command), 1 << cmd.reset_bit
-        return cls(
+        dmap = cls(
             profile=profile, slave_id=slave_id, mode=param(Role.mode), command=param(Role.command),
             setpoint_hz=param(Role.setpoint_hz), preset_select=param(Role.preset_select),
             presets=tuple(param(r) for r in PRESET_ROLES), fault_reset=fault_reset, fault_reset_value=reset_value,
             reads=tuple(reads), mode_bus=profile.modes.bus, mode_local=profile.modes.local,
             run_value=run, stop_value=stop,
         )
+        if real_drive:
+            dmap.refuse_emulator_only()
+        return dmap
+
+    @property
+    def written(self) -> tuple[Param, ...]:
+        """Every parameter the program may write (networks 3-5 and 16)."""
+        # The speed goes to the preset selector when there is one, else to the setpoint (network 16).
+        speed = self.preset_select or self.setpoint_hz
+        candidates = (self.mode, self.command, speed, self.fault_reset, *self.presets)
+        return tuple(p for p in candidates if p is not None)
+
+    def refuse_emulator_only(self) -> None:
+        invented = [p.field for p in self.written if p.field.emulator_only]
+        if invented:
+            names = ", ".join(f"{f.name} ({_where(f)})" for f in invented)
+            raise EmulatorOnlyError(
+                f"profile {self.profile.name}: the program would write {names} to the real drive, and the "
+                "profile marks them emulator_only (invented for the emulated drive; on a real drive they may be "
+                "other parameters). Run `camdrum probe --port DEVICE --profile ...` against the drive, correct "
+                "those fields in a copy of the profile and drop `emulator_only`; if the far end is the emulator "
+                "(`camdrum drive`), add --emulated-drive")
+
+
+def _where(f: RegisterField) -> str:
+    return f"ADI {f.adi}" if f.adi is not None else f"address {f.address}"

@@ -55,7 +55,7 @@ def test_an_interrupted_run_stops_the_drive_and_keeps_summary_and_trace(tmp_path
     try:
         port = io.first_line(drive)
         assert port.startswith("/dev/"), port
-        run = subprocess.Popen([sys.executable, "-m", "camdrum.cli", "run", str(prog), "--port", port,
+        run = subprocess.Popen([sys.executable, "-m", "camdrum.cli", "run", str(prog), "--port", port, "--emulated-drive",
                                 "--rotations", "estimate", "--trace", str(trace), "--json", str(out)],
                                cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         try:

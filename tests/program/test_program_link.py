@@ -310,6 +310,6 @@ def test_a_serial_port_that_cannot_be_opened_is_a_clear_error_at_start(capsys):
         SerialLink("/dev/ttyNOPE9")
     from job.main_job import main
 
-    assert main(["--port", "/dev/ttyNOPE9", "-q", "--no-trace"]) == 2
+    assert main(["--port", "/dev/ttyNOPE9", "--emulated-drive", "-q", "--no-trace"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("camdrum run: serial port '/dev/ttyNOPE9'") and "Traceback" not in err

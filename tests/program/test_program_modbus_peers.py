@@ -130,7 +130,7 @@ def test_the_program_runs_its_read_cycle_against_modbus_tk(tk_slave, tags):
     from job.main_job import build_session
 
     path, slave = tk_slave
-    session = build_session("demo", port=path, actions=[], tags=tags)
+    session = build_session("demo", port=path, emulated_drive=True, actions=[], tags=tags)  # a test peer
     try:
         session.start()
         session.cpu.queue_write("Init_Button", True)

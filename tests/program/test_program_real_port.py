@@ -30,7 +30,7 @@ def test_camdrum_run_port_drives_a_separate_drive_process(tmp_path, io):
         out = tmp_path / "s.json"
         prog = tmp_path / "two.yaml"
         prog.write_text("name: two\nsteps:\n  - {speed_kmh: 12, rotations: 2}\n")
-        run = subprocess.run([sys.executable, "-m", "camdrum.cli", "run", str(prog), "--port", port, "--timeout", "8",
+        run = subprocess.run([sys.executable, "-m", "camdrum.cli", "run", str(prog), "--port", port, "--emulated-drive", "--timeout", "8",
                               "--rotations", "estimate", "--no-trace", "--json", str(out)],
                              cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
     finally:

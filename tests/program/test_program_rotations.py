@@ -186,7 +186,7 @@ def test_port_counts_from_a_counter_register_of_a_tcp_io_module(tags):
             encoder = Encoder(drive, lock, lambda rev: unit.set_values(
                 "counter", 4, [(start + int(rev)) >> 16 & 0xFFFF, (start + int(rev)) & 0xFFFF]))
             encoder.start()
-            s = build_session(_program(), port=path, actions=None, tags=tags,
+            s = build_session(_program(), port=path, emulated_drive=True, actions=None, tags=tags,
                               rotations=f"modbus:tcp://127.0.0.1:{port}:3:30005/32")
             try:
                 run_until_complete(s, 30)
@@ -220,7 +220,8 @@ def test_port_counts_the_pulses_on_a_digital_input_of_an_rtu_io_module(tags, cap
         # High for the first half of each revolution.
         encoder = Encoder(drive, lock, lambda rev: unit.set_values("inputs", 5, [int(rev % 1.0 < 0.5)]))
         encoder.start()
-        s = build_session(_program(), port=path, actions=None, tags=tags, rotations=f"modbus:{plc_end}:2:10006")
+        s = build_session(_program(), port=path, emulated_drive=True, actions=None, tags=tags,
+                          rotations=f"modbus:{plc_end}:2:10006")
         try:
             run_until_complete(s, 30)
         finally:
@@ -237,7 +238,7 @@ def test_port_counts_the_pulses_on_a_digital_input_of_an_rtu_io_module(tags, cap
 def test_port_without_a_source_warns_at_start_and_says_so_in_the_json(tmp_path, capsys):
     out = tmp_path / "s.json"
     with drive_on_a_pty() as (path, drive, lock):
-        code = main(["--no-trace", "--port", path, "--timeout", "1", "--json", str(out), "--at", "t=0.1s:press Init"])
+        code = main(["--no-trace", "--port", path, "--emulated-drive", "--timeout", "1", "--json", str(out), "--at", "t=0.1s:press Init"])
     err = capsys.readouterr().err
     assert code == 1
     assert "warning: no rotation source" in err and "rotations: none: nothing counts rotations" in err
