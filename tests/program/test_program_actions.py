@@ -201,3 +201,25 @@ def test_a_latched_fault_is_reset_before_the_start_whatever_the_timing(h, tags):
                                                             Role.command)]
     assert s.drive.running and s.drive.fault_code == 0
     assert not s.cpu.read("Drive_Fault") and not s.observer.refusals
+
+
+@pytest.mark.parametrize("n", [1, 3])
+def test_a_count_action_fires_in_the_first_scan_after_hsc1_reaches_n(h, tags, n):
+    """Issue 23, item 6: `n=N` is applied before the scan that follows the first image with HSC1_Count >= N.
+
+    The runner sees the count the last scan's input image read (the I/O driver's HSC); a write it
+    queues lands in the next scan. One revolution late (`>` for `>=`) shows as a count of N + 1.
+    """
+    s = h.session(tags, h.program((12, 50)), actions=[parse_at(f"n={n}:set Count_Limit=777", tags)])
+    h.start_program(s)
+    counts = []                                   # HSC1_Count as each scan's program saw it
+    while s.cpu.read("Count_Limit") != 777:
+        assert s.elapsed_s < 30, f"n={n} never fired; counts reached {counts[-1:]}"
+        seen_before = s.io.hsc.count
+        s.step()
+        counts.append(s.cpu.read("HSC1_Count"))
+    fired_scan = len(counts) - 1
+    assert seen_before == n == counts[fired_scan - 1], counts[-3:]
+    assert counts.index(n) == fired_scan - 1      # the first scan whose count reached N is the one before
+    assert s.runner.log[-1]["action"] == "set Count_Limit=777"
+    assert s.runner.log[-1]["t_s"] == pytest.approx(s.elapsed_s - s.cpu.clock.cycle_ns / 1e9)
