@@ -13,6 +13,7 @@ import sys
 COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("job.main_job:main", "run the bench program against the emulated (or a real) drive and plant"),
     "drive": ("drive_sim.cli:main", "serve the emulated NFO Sinus drive as a Modbus RTU slave"),
+    "probe": ("job.probe:main", "commissioning check: read a drive profile off the real drive and say what it contradicts"),
     "simulate": ("drive_sim.plant.cli:main", "simulate a suspension run on the drum from a run YAML"),
     "validate": ("discovery.cli:main", "compare measured data with the simulation and find what it misses"),
     "hmi": ("hmi.server:main", "serve the technician's HMI in the browser"),
