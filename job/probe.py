@@ -141,22 +141,15 @@ class Master:
         self.client.close()
 
 
-def _bounds(prof: Profile, f: RegisterField) -> tuple[float, float] | None:
-    """What a sane value of the field lies within, from its role and the profile's limits."""
+def _bounds(prof: Profile, f: RegisterField) -> tuple[float, float]:
+    """What a sane value of the field lies within: its min/max, inside what its role can be."""
     hz = prof.limits.max_hz
-    by_role = {Role.output_hz: hz, Role.control_hz: hz, Role.setpoint_hz: hz, Role.current_a: 1000.0,
-               Role.power_w: 1e6, Role.power_factor: 1.0, Role.motor_rpm: 60 * hz, Role.rotor_rpm: 60 * hz,
-               Role.setpoint_rpm: 60 * hz, Role.operating_h: MAX_HOURS, Role.running_h: MAX_HOURS,
-               **{r: hz for r in PRESET_ROLES}}
-    lo, hi = f.min, f.max
-    if f.role in by_role:
-        limit = by_role[f.role]
-        lo = max(lo, -limit) if lo is not None else -limit
-        hi = min(hi, limit) if hi is not None else limit
-    if f.role in (Role.operating_h, Role.running_h):
-        lo = 0.0
-    return None if lo is None and hi is None else (lo if lo is not None else -float("inf"),
-                                                     hi if hi is not None else float("inf"))
+    limit = {Role.output_hz: hz, Role.control_hz: hz, Role.setpoint_hz: hz, Role.current_a: 1000.0,
+             Role.power_w: 1e6, Role.power_factor: 1.0, Role.motor_rpm: 60 * hz, Role.rotor_rpm: 60 * hz,
+             Role.setpoint_rpm: 60 * hz, Role.operating_h: MAX_HOURS, Role.running_h: MAX_HOURS,
+             **{r: hz for r in PRESET_ROLES}}.get(f.role, float("inf"))
+    lo = 0.0 if f.role in (Role.operating_h, Role.running_h) else -limit
+    return (lo if f.min is None else max(lo, f.min)), (limit if f.max is None else min(limit, f.max))
 
 
 def _sane(prof: Profile, f: RegisterField, value: float) -> bool:
@@ -165,8 +158,8 @@ def _sane(prof: Profile, f: RegisterField, value: float) -> bool:
     if f.role == Role.command and prof.command.style == "value":
         c = prof.command
         return round(value) in {c.stop, c.run_terminal, c.run_input}
-    b = _bounds(prof, f)
-    return b is None or b[0] <= value <= b[1]
+    lo, hi = _bounds(prof, f)
+    return lo <= value <= hi
 
 
 def _where(prof: Profile, f: RegisterField, function: int) -> str:

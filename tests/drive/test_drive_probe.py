@@ -180,3 +180,15 @@ def test_against_modbus_tk_a_low_word_first_drive_and_a_missing_adi(tk_drive, ca
     assert report["write_test"]["ok"] and report["write_test"]["written"] == [2684]
     preset_3 = next(f for f in NFO.fields if f.name == "PRESET_3")
     assert list(slave.get_values("PRESET_3", NFO.base_address(preset_3), 1)) == [2683]   # restored
+
+
+def test_port_forms_and_a_32_bit_value_plausible_both_ways():
+    from job.probe import FieldResult, check, parse_port
+
+    assert (parse_port("/dev/ttyUSB0@19200").device, parse_port("/dev/ttyUSB0@19200").baud) == ("/dev/ttyUSB0", 19200)
+    assert str(parse_port("tcp://10.0.0.5:502")) == "tcp://10.0.0.5:502"
+    op = next(f for f in NFO.fields if f.name == "OP_TIME")
+    r = FieldResult(op.name, op.role.value, "", 0, 3, op.status, False, reply="ok", raw=[0, 5])
+    check(NFO, op, r)
+    assert r.good and r.value == 0.05
+    assert r.notes == ["low word first would read 3276.8 h: compare with the drive's panel"]
