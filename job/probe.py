@@ -183,13 +183,14 @@ def check(prof: Profile, f: RegisterField, r: FieldResult) -> None:
     if not r.plausible:
         r.notes.append(f"outside {_range(prof, f)}")
     if f.words == 2:
+        order = prof.addressing.word_order
+        other = "high word first" if order == "little" else "low word first"
         swapped = f.decode(r.raw[::-1])
         if not r.plausible and _sane(prof, f, swapped):
-            r.contradicts.append(f"word order: low word first gives {swapped:g} {f.unit}, plausible "
-                                 f"(the profile's word_order is {prof.addressing.word_order}, "
-                                 f"{prof.addressing.word_order_status})")
+            r.contradicts.append(f"word order: {other} gives {swapped:g} {f.unit}, plausible "
+                                 f"(the profile has word_order: {order}, {prof.addressing.word_order_status})")
         elif r.plausible and swapped != r.value and _sane(prof, f, swapped):
-            r.notes.append(f"low word first would read {swapped:g} {f.unit}: compare with the drive's panel")
+            r.notes.append(f"{other} would read {swapped:g} {f.unit}: compare with the drive's panel")
     if f.role in PRESET_ROLES:
         hz = prof.limits.presets_hz[PRESET_ROLES.index(f.role)]
         raw = f.decode(r.raw) * f.scale

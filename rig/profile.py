@@ -26,7 +26,7 @@ from enum import Enum
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 from rig.yamlconfig import ConfigError, validate_yaml
 
@@ -96,6 +96,8 @@ class RegisterField(_Strict):
     emulator_only: bool = False
     """Invented for the emulated drive, not from the drive's documentation: never written to a real drive."""
     description: str = ""
+    _low_word_first: bool = PrivateAttr(default=False)
+    """The profile's `addressing.word_order` is little (set by `Profile`)."""
 
     @model_validator(mode="after")
     def _emulator_only_is_assumed(self) -> RegisterField:
@@ -112,17 +114,18 @@ class RegisterField(_Strict):
         return self.access == "read-write"
 
     def encode(self, value: float) -> list[int]:
-        """Engineering value -> registers (most significant word first), saturating at the type's range."""
+        """Engineering value -> registers in the profile's word order, saturating at the type's range."""
         bits = 16 * self.words
         signed = self.type.startswith("int")
         lo, hi = (-(1 << (bits - 1)), (1 << (bits - 1)) - 1) if signed else (0, (1 << bits) - 1)
         raw = min(max(round(value * self.scale), lo), hi) & ((1 << bits) - 1)
-        return [(raw >> (16 * (self.words - 1 - i))) & 0xFFFF for i in range(self.words)]
+        words = [(raw >> (16 * (self.words - 1 - i))) & 0xFFFF for i in range(self.words)]
+        return words[::-1] if self._low_word_first else words
 
     def decode(self, registers: list[int]) -> float:
-        """Registers (most significant word first) -> engineering value."""
+        """Registers in the profile's word order -> engineering value."""
         raw = 0
-        for r in registers:
+        for r in (registers[::-1] if self._low_word_first else registers):
             raw = (raw << 16) | (r & 0xFFFF)
         bits = 16 * self.words
         if self.type.startswith("int") and raw & (1 << (bits - 1)):
@@ -136,7 +139,8 @@ class Addressing(_Strict):
     """adi: PDU address of ADI 0."""
     stride: int = Field(default=4, ge=1, le=16)
     """adi: registers reserved per ADI; also the most one access may cover."""
-    word_order: Literal["big"] = "big"
+    word_order: Literal["big", "little"] = "big"
+    """32-bit values: big = high word first; little = low word first (as Anybus interfaces send them)."""
     word_order_status: Literal["known", "assumed"] = "assumed"
 
 
@@ -219,6 +223,7 @@ class Profile(_Strict):
         seen_roles: dict[Role, str] = {}
         occupied: dict[int, str] = {}
         for i, f in enumerate(self.fields):
+            f._low_word_first = self.addressing.word_order == "little"
             where = f"fields.{i}"
             if f.role in seen_roles:
                 raise ValueError(f"{where}: role {f.role.value} already given to {seen_roles[f.role]!r}")

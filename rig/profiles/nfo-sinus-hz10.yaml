@@ -13,7 +13,7 @@ addressing:
   scheme: adi
   base: 0x020C
   stride: 4
-  word_order: big            # 32-bit ADIs: high word first
+  word_order: big            # 32-bit ADIs: high word first (assumed; Anybus interfaces send the low word first: little)
   word_order_status: assumed
 read_functions: [3, 4]       # assumed: input registers mirror the holding registers
 write_functions: [6, 16]

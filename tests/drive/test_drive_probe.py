@@ -192,3 +192,14 @@ def test_port_forms_and_a_32_bit_value_plausible_both_ways():
     check(NFO, op, r)
     assert r.good and r.value == 0.05
     assert r.notes == ["low word first would read 3276.8 h: compare with the drive's panel"]
+
+
+@pytest.mark.filterwarnings("ignore:isSet:DeprecationWarning")   # modbus-tk 1.1.5
+def test_with_word_order_little_the_low_word_first_drive_reads_right(tk_drive, capsys, tmp_path):
+    path, _ = tk_drive
+    little = tmp_path / "little.yaml"
+    little.write_text(NFO_TEXT.replace("word_order: big ", "word_order: little"))
+    code, _, report = run(capsys, tmp_path, "--port", path, "--profile", str(little))
+    assert code == 1 and report["contradictions"] == ["FAULT_RST: exception 02: the drive has no register here"]
+    fields = by_name(report)
+    assert (fields["OP_TIME"]["value"], fields["RUN_TIME"]["value"], fields["I_RMS"]["value"]) == (12345.67, 123.45, 8.113)

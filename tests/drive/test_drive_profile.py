@@ -117,3 +117,11 @@ def test_encode_decode_round_trip_to_the_resolution(name, data):
     assert f.decode(regs) == pytest.approx(value, abs=0.5 / f.scale)
     # saturates instead of wrapping
     assert f.decode(f.encode((hi + 10) / f.scale)) == pytest.approx(hi / f.scale)
+
+
+def test_word_order_little_puts_the_low_word_first_both_ways():
+    text = NFO_TEXT.replace("word_order: big ", "word_order: little")
+    op = next(f for f in parse_profile(text, "little.yaml").fields if f.name == "OP_TIME")
+    assert op.encode(12345.67) == [0xD687, 0x0012] and op.decode([0xD687, 0x0012]) == pytest.approx(12345.67)
+    big = next(f for f in load_profile("nfo-sinus").fields if f.name == "OP_TIME")
+    assert big.encode(12345.67) == [0x0012, 0xD687]
