@@ -107,7 +107,7 @@ class Master:
         else:
             self.client = ModbusSerialClient(end.device, baudrate=end.baud, bytesize=8, parity=parity,
                                              stopbits=stopbits, timeout=timeout_s, retries=0)
-        # The slave id's keyword was `slave` before pymodbus 3.10 and is `device_id` since.
+        # The slave id's keyword is `device_id` in pymodbus 3.16 and was `slave` in earlier 3.x releases.
         params = inspect.signature(self.client.read_holding_registers).parameters
         self.slave_id = slave_id
         self.id_kw = {"device_id" if "device_id" in params else "slave": slave_id}
@@ -123,6 +123,8 @@ class Master:
             return "no reply", None, []
         if rr.isError():
             code = getattr(rr, "exception_code", None)
+            if code is None:
+                return "an error reply", None, []
             return f"exception {code:02d} ({MEANING.get(code, 'unknown')})", code, []
         return "ok", None, list(getattr(rr, "registers", []) or [])
 
@@ -233,24 +235,32 @@ def write_test(master: Master, prof: Profile, f: RegisterField, read: FieldResul
     """Write the field's value one count off, read it back, restore the original and read again."""
     out = {"field": f.name, "ok": False}
     if not read.good:
-        out["skipped"] = "its read was not plausible, so nothing was written"
+        out["skipped"] = "its read was not plausible or contradicted the profile, so nothing was written"
         return out
     function = 6 if f.words == 1 and 6 in prof.write_functions else 16
-    raw = list(read.raw)
+    address, raw = prof.base_address(f), list(read.raw)
     step = 1 if f.max is None or f.decode(raw) + 1 / f.scale <= f.max else -1
     test = f.encode(f.decode(raw) + step / f.scale)
     out.update(original=raw, written=test)
-    for what, words, writes in (("write", test, True), ("read back", test, False),
-                                ("restore", raw, True), ("read back the original", raw, False)):
-        if writes:
-            reply, _ = master.write(function, prof.base_address(f), words)
-            got = words
-        else:
-            reply, _, got = master.read(read.function, prof.base_address(f), f.words)
-        if reply != "ok" or got != words:
-            out["failed"] = f"{what}: {reply}" + (f", read {got} for {words}" if reply == "ok" else "")
-            return out
-    out["ok"] = True
+
+    def read_back(want: list[int]) -> str | None:
+        reply, _, got = master.read(read.function, address, f.words)
+        return None if reply == "ok" and got == want else reply if reply != "ok" else f"read {got} for {want}"
+
+    reply, _ = master.write(function, address, test)
+    if reply != "ok":
+        out["failed"] = f"write: {reply}"
+        return out
+    failed = read_back(test)
+    reply, _ = master.write(function, address, raw)     # restore, whatever the read back said
+    if reply != "ok":
+        out["failed"] = f"restore: {reply}: the field may still hold {test}"
+    elif (wrong := read_back(raw)) is not None:
+        out["failed"] = f"read back after the restore: {wrong}"
+    elif failed is not None:
+        out["failed"] = f"read back: {failed} (restored)"
+    else:
+        out["ok"] = True
     return out
 
 

@@ -84,6 +84,14 @@ def test_the_write_test_writes_reads_back_and_restores(drive, capsys, tmp_path):
     assert code == 0 and by_name(again)["PRESET_1"]["raw"] == [1610]
 
 
+def test_a_refused_write_test_fails_and_leaves_the_field_as_it_was(drive, capsys, tmp_path):
+    path = drive("--initial-mode", "local")          # the emulated NFO refuses writes outside bus mode
+    code, out, report = run(capsys, tmp_path, "--port", path, "--write-test", "PRESET_2")
+    assert code == 1 and report["write_test"]["failed"] == "write: exception 01 (illegal function)"
+    assert "write test of PRESET_2: write: exception 01" in out
+    assert by_name(report)["MODE"]["raw"] == [1]
+
+
 def test_the_write_test_refuses_a_read_only_field_before_any_request(capsys):
     assert probe(["--port", "/dev/ttyNOPE9", "--write-test", "FREQ_OUT"]) == 2
     err = capsys.readouterr().err
