@@ -336,7 +336,7 @@ def main(argv: list[str]) -> int:
           + (f" except the write test of {target.name}" if target else ""))
     print(format_table(results))
     answered = sum(r.reply == "ok" for r in results)
-    print(f"\n{answered} of {len(results)} fields answered, {sum(r.good for r in results)} plausible")
+    print(f"\n{answered} of {len(results)} fields answered, {sum(r.good for r in results)} plausibly and uncontradicted")
     for c in contradictions:
         print(f"contradicts the profile: {c}")
     if written is not None:

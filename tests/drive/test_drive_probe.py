@@ -50,7 +50,7 @@ def test_the_drives_own_profile_answers_plausibly_and_exits_0(drive, capsys, tmp
     assert fields["MODE"]["raw"] == [3] and fields["MODE"]["where"] == "ADI 34 = 660 (40661)"
     assert fields["PRESET_1"]["raw"] == [1610] and fields["PRESET_1"]["value"] == 16.1
     assert fields["PRESET_1"]["emulator_only"] and fields["OP_TIME"]["raw"] == [0, 0]   # one read, both words
-    assert "25 of 25 fields answered, 25 plausible" in out
+    assert "25 of 25 fields answered, 25 plausibly and uncontradicted" in out
 
 
 def test_presets_in_hz_x100_against_a_drive_holding_hz_x10_contradict(drive, capsys, tmp_path):
