@@ -529,6 +529,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--tls-cert", help="serve HTTPS with this certificate (PEM)")
     p.add_argument("--tls-key", help="and this private key (PEM)")
     p.add_argument("--drive", default="sim", help="'sim' (emulated drive and plant) or a serial port")
+    p.add_argument("--profile", default="nfo-sinus", help="the drive's register profile (name or YAML path)")
+    p.add_argument("--emulated-drive", action="store_true",
+                   help="the drive on --drive is the emulator (`camdrum drive`): allow the profile's emulator_only fields")
     p.add_argument("--plant", default="suspension", choices=PLANTS,
                    help="what turns behind the emulated drive: the suspension-on-drum model (default) or the stand-in")
     p.add_argument("--program", default="demo", help="test program loaded at start-up (name or YAML file)")
@@ -583,7 +586,8 @@ def _link(args, tags_path: str | None) -> tuple[Any, HmiConfig, Texts]:
               "after an install also compiles its numba kernels, about 20 s)...", flush=True)
     real = args.drive != "sim"
     session = build_session(program, plant=args.plant, wiring=Wiring.PORT if real else Wiring.PTY,
-                            drive=DriveOptions(device=args.drive if real else None), actions=[], tags=tags)
+                            drive=DriveOptions(profile=args.profile, device=args.drive if real else None,
+                                                emulated=args.emulated_drive), actions=[], tags=tags)
     return (SessionLink(session, list(session.cpu.tags)), *checked)
 
 

@@ -100,6 +100,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="what turns behind the emulated drive: the suspension-on-drum model (default) or the stand-in")
     p.add_argument("--realtime", action="store_true", help="real time over a linked pty pair")
     p.add_argument("--port", help="a real drive on this serial device (real time only)")
+    p.add_argument("--emulated-drive", action="store_true",
+                   help="the drive on --port is the emulator (`camdrum drive`): allow the profile's emulator_only fields")
     p.add_argument("--rotations", metavar="SOURCE",
                    help=f"what feeds HSC1: {SPEC_HELP}; default plant, or none with --port")
     p.add_argument("--cycle-ms", type=float, default=10.0, help="PLC cycle time [ms] (virtual, or the minimum in real time)")
@@ -262,7 +264,7 @@ def main(argv: list[str]) -> int:
             actions += load_actions(args.actions, tags)
         trace = open_trace_writer(TraceOptions.from_args(args), args.quiet)
         session = build_session(program, plant=args.plant, wiring=wiring_of(args),
-                                drive=DriveOptions(profile=args.profile, device=args.port),
+                                drive=DriveOptions(profile=args.profile, device=args.port, emulated=args.emulated_drive),
                                 timing=Timing(args.cycle_ms, args.plant_step_ms), rotations=args.rotations,
                                 actions=actions or None, trace=trace, tags=tags, verbose=not args.quiet)
     except (ProgramFileError, DriveConfigError, ActionError, PLCError, ValueError) as exc:

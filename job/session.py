@@ -85,6 +85,8 @@ class DriveOptions:
     profile: str = "nfo-sinus"
     device: str | None = None
     """The serial device of a real drive: given with `Wiring.PORT`, and only then."""
+    emulated: bool = False
+    """The drive on `device` is the emulator (`camdrum drive`): its profile's emulator_only fields are allowed."""
     watchdog_ms: int = 1000
     faults: FaultConfig | None = None
 
@@ -429,6 +431,8 @@ def build_session(program: str | TestProgram = "demo", *, plc_program: ProgramFa
         raise ValueError("a real drive (Wiring.PORT) and its serial device go together")
     test_program = program if isinstance(program, TestProgram) else load_program(program)
     prof = load_profile(drive.profile)
+    # Before the port opens: a real drive is never written where the profile only guessed a register.
+    dmap = DriveMap.from_profile(prof, real_drive=wiring is Wiring.PORT and not drive.emulated)
     tags = tags or TagTable.load(tags_path())
     cycle_ns = round(timing.cycle_ms * 1e6)
     closers: list = []
@@ -470,7 +474,7 @@ def build_session(program: str | TestProgram = "demo", *, plc_program: ProgramFa
     else:
         link = InProcessLink(line.handle_frame, LineFormat())
     mb_port = Port(link)
-    prog = plc_program(DriveMap.from_profile(prof), mb_port, test_program)
+    prog = plc_program(dmap, mb_port, test_program)
     try:  # a rotation source or an action (an ActionError is a ValueError) refused: close what is open
         master = _master_on(prog, mb_port)
         source = make_source(rotations, emulated=drive_plant is not None,

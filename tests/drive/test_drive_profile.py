@@ -61,7 +61,8 @@ def test_load_by_path_equals_load_by_name(tmp_path):
     "old, new, field, line_of",
     [
         ("adi: 125", "adi: 124", "fields.11", "FREQ_OUT"),             # two fields on one ADI
-        ("type: uint16, status: assumed, description: \"active", "type: uint17, status: assumed, description: \"active",
+        ("type: uint16, status: assumed, emulator_only: true, description: \"active",
+         "type: uint17, status: assumed, emulator_only: true, description: \"active",
          "fields.23.type", "name: FAULT,"),
         ("  stride: 4", "  stride: 0", "addressing.stride", "stride: 0"),
         ("  stop: 0\n", "", "command.stop", "style: value"),
@@ -116,3 +117,11 @@ def test_encode_decode_round_trip_to_the_resolution(name, data):
     assert f.decode(regs) == pytest.approx(value, abs=0.5 / f.scale)
     # saturates instead of wrapping
     assert f.decode(f.encode((hi + 10) / f.scale)) == pytest.approx(hi / f.scale)
+
+
+def test_word_order_little_puts_the_low_word_first_both_ways():
+    text = NFO_TEXT.replace("word_order: big ", "word_order: little")
+    op = next(f for f in parse_profile(text, "little.yaml").fields if f.name == "OP_TIME")
+    assert op.encode(12345.67) == [0xD687, 0x0012] and op.decode([0xD687, 0x0012]) == pytest.approx(12345.67)
+    big = next(f for f in load_profile("nfo-sinus").fields if f.name == "OP_TIME")
+    assert big.encode(12345.67) == [0x0012, 0xD687]

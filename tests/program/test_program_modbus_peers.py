@@ -130,7 +130,7 @@ def test_the_program_runs_its_read_cycle_against_modbus_tk(tk_slave, tags):
     from job.session import DriveOptions, Wiring, build_session
 
     path, slave = tk_slave
-    session = build_session("demo", wiring=Wiring.PORT, drive=DriveOptions(device=path), actions=[], tags=tags)
+    session = build_session("demo", wiring=Wiring.PORT, drive=DriveOptions(device=path, emulated=True), actions=[], tags=tags)
     try:
         session.start()
         session.cpu.queue_write("Init_Button", True)
