@@ -41,3 +41,13 @@ def read_bytes(fd: int, n: int, timeout_s: float = 2.0) -> bytes:
 def io():
     """`io.first_line(proc, timeout_s)` and `io.read_bytes(fd, n, timeout_s)`: every read has a timeout."""
     return SimpleNamespace(first_line=first_line, read_bytes=read_bytes)
+
+
+SLOW_TIMEOUT_S = 300
+
+
+def pytest_collection_modifyitems(config, items):
+    """A test marked slow gets 300 s instead of the configured 120 s, unless it names its own timeout."""
+    for item in items:
+        if item.get_closest_marker("slow") and not item.get_closest_marker("timeout"):
+            item.add_marker(pytest.mark.timeout(SLOW_TIMEOUT_S))

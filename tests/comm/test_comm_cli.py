@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import select
 import socket
 import struct
 import subprocess
@@ -101,13 +102,17 @@ def test_camdrum_run_serves_the_bench_program_live(tmp_path):
                              "--no-trace", "--s7", "0", "--comm-config", "comm.yaml", "--comm-state", "state"],
                             cwd=tmp_path, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
     try:
-        port = None
+        port, seen, fd = None, b"", proc.stderr.fileno()
         deadline = time.monotonic() + 60
-        while port is None and time.monotonic() < deadline:
-            line = proc.stderr.readline()
-            assert line, f"camdrum run ended early (exit {proc.poll()})"
-            m = re.search(r"S7 communication on 127\.0\.0\.1:(\d+)", line)
+        while port is None and (left := deadline - time.monotonic()) > 0:   # every read bounded
+            if not select.select([fd], [], [], left)[0]:
+                break
+            chunk = os.read(fd, 4096)
+            assert chunk, f"camdrum run ended early (exit {proc.poll()}): {seen.decode(errors='replace')}"
+            seen += chunk
+            m = re.search(rb"S7 communication on 127\.0\.0\.1:(\d+)", seen)
             port = m and int(m.group(1))
+        assert port, f"camdrum run did not say where S7 listens within 60 s: {seen.decode(errors='replace')}"
         c = snap7.Client()
         c.connect("127.0.0.1", 0, 1, port)
         counts = []

@@ -141,9 +141,13 @@ def test_port_socket_url_connects_out_and_injects_faults():
         with conn:
             conn.settimeout(2)
             conn.sendall(rtu.read_request(1, reg("output_hz"), 1))
-            got = b""
-            while len(got) < 7:
-                got += conn.recv(64)
+            got, end = b"", time.monotonic() + 10
+            while len(got) < 7 and time.monotonic() < end:   # bounded: recv gives b"" for ever once the peer is gone
+                chunk = conn.recv(64)
+                if not chunk:
+                    break
+                got += chunk
+            assert len(got) >= 7, f"the drive sent {got!r} and then nothing (exit {proc.poll()})"
             assert got[0] == 2 and rtu.crc_ok(got)      # the injected wrong id
         report, _ = stop(proc, interrupt=False)  # the peer hung up: the drive ends by itself
     assert report["faults"] == {"wrong_id": 1}

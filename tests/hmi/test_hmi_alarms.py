@@ -93,7 +93,7 @@ def test_values_trends_and_alarms_are_pushed_to_a_viewer(make_hmi, tags):
         async with serve(hmi) as c:
             await login(c, VIEWER)
             ws = await c.ws_connect("/ws", headers={"Origin": origin(c)})
-            hello = json.loads((await ws.receive()).data)
+            hello = json.loads((await ws.receive(timeout=5)).data)
             assert hello["type"] == "hello" and hello["can_write"] is False
             assert hello["trends"]["tags"] == ["Speed_Kmh", "Temp_1", "Temp_2", "Temp_3", "Temp_4"]
             link.set("Speed_Kmh", 25.0)
@@ -123,7 +123,7 @@ def test_push_rate_is_at_most_ten_per_second(make_hmi, tags):
         async with serve(hmi) as c:
             await login(c, VIEWER)
             ws = await c.ws_connect("/ws", headers={"Origin": origin(c)})
-            await ws.receive()
+            await ws.receive(timeout=5)
             loop = asyncio.get_running_loop()
             t0, n = loop.time(), 0
             while loop.time() - t0 < 1.0:

@@ -36,7 +36,7 @@ def _untouched(hmi) -> None:
 async def _ws_attempt(client, csrf: str | None, msg: dict, origin_header: str | None = None) -> dict | None:
     """Send one websocket message; return the server's result, or None if it said nothing."""
     ws = await client.ws_connect("/ws", headers={"Origin": origin_header or origin(client)})
-    hello = json.loads((await ws.receive()).data)
+    hello = json.loads((await ws.receive(timeout=5)).data)
     assert hello["type"] == "hello"
     await ws.send_str(json.dumps({**msg, "id": 7, "csrf": csrf}))
     deadline = asyncio.get_running_loop().time() + 0.5
@@ -273,7 +273,7 @@ def test_logout_closes_the_open_websocket(make_hmi):
         async with serve(hmi) as c:
             csrf = await login(c, VIEWER)
             ws = await c.ws_connect("/ws", headers={"Origin": origin(c)})
-            await ws.receive()
+            await ws.receive(timeout=5)
             r = await c.post("/logout", headers={"Origin": origin(c), "X-CSRF-Token": csrf})
             assert r.status == 200
             for _ in range(20):
@@ -292,7 +292,7 @@ def test_tls_serves_https_with_a_secure_cookie(make_hmi, tmp_path):
 
     cert, key = tmp_path / "c.pem", tmp_path / "k.pem"
     subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "1", "-subj", "/CN=127.0.0.1",
-                    "-keyout", str(key), "-out", str(cert)], check=True, capture_output=True)
+                    "-keyout", str(key), "-out", str(cert)], check=True, capture_output=True, timeout=60)
     ctx = _ssl_context(argparse.Namespace(tls_cert=str(cert), tls_key=str(key)))
     hmi = make_hmi()
     hmi.tls = True
