@@ -22,20 +22,20 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "sweep": ("life.sweep:main", "life (or a short run) over many configurations on Dask; results to Parquet"),
 }
 
-BENCHES: dict[str, str] = {
-    "runtime": "camdrum.cli:runtime_bench",
-    "drive": "drive_sim.bench:main",
-    "program": "job.bench:main",
-    "plant": "drive_sim.plant.bench:main",
-    "discovery": "discovery.bench:main",
-    "comm": "plc.comm.bench:main",
-    "life": "life.bench:main",
-    "sweep": "life.sweep_bench:main",
-    "hmi": "hmi.bench:main",
-    "peers": "plc.ladder.peers.bench:main",
+BENCHES: dict[str, tuple[str, str]] = {
+    "runtime": ("camdrum.cli:runtime_bench", "how fast the scan is, traced and untraced, how steady in real time; the trace's size"),
+    "drive": ("drive_sim.bench:main", "the emulated drive's transactions per second over a pty pair against the wire limit"),
+    "program": ("job.bench:main", "how fast the bench program runs in virtual time (scans/s, 10k rotations)"),
+    "plant": ("drive_sim.plant.bench:main", "the plant kernel's integrator speed (point and area tires)"),
+    "discovery": ("discovery.bench:main", "discovery's hidden-effect suite and the independent suite: correct or not"),
+    "comm": ("plc.comm.bench:main", "S7 and OPC UA round trips, subscription latency, the scan's cost with both doors busy"),
+    "life": ("life.bench:main", "a whole life test's wall time and the steady-state shortcut's honesty"),
+    "sweep": ("life.sweep_bench:main", "sweep configurations per second on one and on two local Dask workers"),
+    "hmi": ("hmi.bench:main", "what the panel's other users feel during a login attack and a log flood"),
+    "peers": ("plc.ladder.peers.bench:main", "the peer program on our ladder runtime, pyrung and awlsim: µs per scan, disagreements"),
 }
 
-COMMANDS["bench"] = ("camdrum.cli:bench", "benchmarks: " + ", ".join(BENCHES))
+COMMANDS["bench"] = ("camdrum.cli:bench", "benchmarks: " + ", ".join(BENCHES) + " (`camdrum bench` lists them)")
 
 
 def _call(target: str, argv: list[str]) -> int:
@@ -59,11 +59,22 @@ def runtime_bench(argv: list[str]) -> int:
     return runtime_main(argv, extra=trace_figures)
 
 
+def _bench_list() -> str:
+    lines = ["usage: camdrum bench NAME [--json] [OPTIONS...]", "", "benchmarks:"]
+    lines += [f"  {name:<10} {help_}" for name, (_, help_) in BENCHES.items()]
+    lines += ["", "`camdrum bench NAME --help` for a benchmark's options."]
+    return "\n".join(lines)
+
+
 def bench(argv: list[str]) -> int:
-    if not argv or argv[0] in ("-h", "--help") or argv[0] not in BENCHES:
-        print(f"usage: camdrum bench {{{','.join(BENCHES)}}} [--json]", file=sys.stderr)
-        return 0 if argv and argv[0] in ("-h", "--help") else 2
-    return _call(BENCHES[argv[0]], argv[1:])
+    """`camdrum bench` lists every benchmark (exit 0); `camdrum bench NAME ...` runs one; an unknown one is exit 2."""
+    if not argv or argv[0] in ("-h", "--help"):
+        print(_bench_list())
+        return 0
+    if argv[0] not in BENCHES:
+        print(f"camdrum bench: unknown benchmark {argv[0]!r} (one of: {', '.join(BENCHES)})", file=sys.stderr)
+        return 2
+    return _call(BENCHES[argv[0]][0], argv[1:])
 
 
 def main(argv: list[str] | None = None) -> int:
