@@ -51,3 +51,13 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.get_closest_marker("slow") and not item.get_closest_marker("timeout"):
             item.add_marker(pytest.mark.timeout(SLOW_TIMEOUT_S))
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    """How long the README's and docs' commands took (tests/test_examples.py), the slowest first."""
+    if not hasattr(config, "camdrum_example_timings"):
+        return
+    total, slowest = config.camdrum_example_timings
+    terminalreporter.write_line(f"README and docs commands: {len(slowest)} run in {total:.0f} s; slowest:")
+    for seconds, argv in slowest[:8]:
+        terminalreporter.write_line(f"  {seconds:6.1f} s  {argv}")
