@@ -125,24 +125,24 @@ def _bracketed_root(sp, cp, h0, rel, drum_r, curvature, r_w, l_in, l_b, f_a, f_b
     """First crossing in [l_in, l_b] with f(l_in) > 0 ≥ f(l_b) (Illinois regula falsi)."""
     l_a = l_in
     side = 0
-    l = l_b
+    l_ray = l_b
     for _ in range(60):
-        l = (l_a * f_b - l_b * f_a) / (f_b - f_a)
-        h, hx, dw = _road_rel(sp * l, h0, rel, drum_r, curvature)
-        f = r_w - l * cp - h
+        l_ray = (l_a * f_b - l_b * f_a) / (f_b - f_a)
+        h, hx, dw = _road_rel(sp * l_ray, h0, rel, drum_r, curvature)
+        f = r_w - l_ray * cp - h
         if abs(f) < ROOT_TOLERANCE_M or l_b - l_a < ROOT_TOLERANCE_M:
             break
         if f > 0.0:
-            l_a, f_a = l, f
+            l_a, f_a = l_ray, f
             if side == 1:
                 f_b *= 0.5
             side = 1
         else:
-            l_b, f_b = l, f
+            l_b, f_b = l_ray, f
             if side == -1:
                 f_a *= 0.5
             side = -1
-    return l
+    return l_ray
 
 
 @njit(cache=True, fastmath=False)
@@ -162,17 +162,17 @@ def ray_compression(sp, cp, h0, h0dot, v_road, rel, drum_r, curvature, r_w, r_t,
     l_flat = (r_w - h0) / cp
     if not curvature and not _ray_meets_cam(sp, l_cap, rel):
         return r_w - min(l_flat, l_cap), h0dot / cp, 0.0
-    l = guess if guess > 0.0 else min(l_flat, l_cap)
+    l_ray = guess if guess > 0.0 else min(l_flat, l_cap)
     for _ in range(NEWTON_ITERATIONS):
-        h, hx, dw = _road_rel(sp * l, h0, rel, drum_r, curvature)
-        f = r_w - l * cp - h
+        h, hx, dw = _road_rel(sp * l_ray, h0, rel, drum_r, curvature)
+        f = r_w - l_ray * cp - h
         slope = cp + hx * sp
-        if abs(f) < ROOT_TOLERANCE_M and l_in - r_t <= l <= l_cap:
-            return r_w - l, _compression_rate(h0dot, dw, v_road, slope), l
+        if abs(f) < ROOT_TOLERANCE_M and l_in - r_t <= l_ray <= l_cap:
+            return r_w - l_ray, _compression_rate(h0dot, dw, v_road, slope), l_ray
         if abs(slope) < MIN_RAY_SLOPE:
             break
-        l = l + f / slope
-        if not (l_in - r_t <= l <= l_cap):
+        l_ray = l_ray + f / slope
+        if not (l_in - r_t <= l_ray <= l_cap):
             break
     # Newton did not settle: bracket the first crossing.
     h, hx, dw = _road_rel(sp * l_in, h0, rel, drum_r, curvature)
@@ -186,9 +186,9 @@ def ray_compression(sp, cp, h0, h0dot, v_road, rel, drum_r, curvature, r_w, r_t,
         if l_b < l_cap:  # f_b is round-off above zero: the flat road is the crossing
             return r_w - l_b, h0dot / cp, l_b
         return r_w - l_b, 0.0, 0.0  # no crossing within reach: far from contact
-    l = _bracketed_root(sp, cp, h0, rel, drum_r, curvature, r_w, l_in, l_b, f_a, f_b)
-    h, hx, dw = _road_rel(sp * l, h0, rel, drum_r, curvature)
-    return r_w - l, _compression_rate(h0dot, dw, v_road, cp + hx * sp), l
+    l_ray = _bracketed_root(sp, cp, h0, rel, drum_r, curvature, r_w, l_in, l_b, f_a, f_b)
+    h, hx, dw = _road_rel(sp * l_ray, h0, rel, drum_r, curvature)
+    return r_w - l_ray, _compression_rate(h0dot, dw, v_road, cp + hx * sp), l_ray
 
 
 @njit(cache=True, fastmath=False)
@@ -223,9 +223,9 @@ def tire_area(h0, h0dot, v_road, rel, drum_r, curvature, r_w, r_t, sinp, cosp, v
             scratch[1, i] = 0.0
             scratch[2, i] = 0.0
             continue
-        dt, rate, l = ray_compression(sinp[i], cosp[i], h0, h0dot, v_road, rel, drum_r, curvature,
+        dt, rate, l_ray = ray_compression(sinp[i], cosp[i], h0, h0dot, v_road, rel, drum_r, curvature,
                                       r_w, r_t, scratch[2, i])
-        scratch[2, i] = l
+        scratch[2, i] = l_ray
         if dt >= r_t:
             dt, rate = r_t, 0.0
         scratch[0, i] = dt

@@ -78,7 +78,7 @@ def test_errors_name_file_line_and_field(old, new, field, line_of):
     err = info.value
     assert err.file == "bench.yaml" and err.field == field
     lines = text.splitlines()
-    expected = next(i for i, l in enumerate(lines, 1) if line_of in l)
+    expected = next(i for i, text_line in enumerate(lines, 1) if line_of in text_line)
     # a missing key is reported at its mapping; others on their own line
     assert err.line == expected or (field == "command.stop" and err.line == expected - 1)
     assert str(err).startswith(f"bench.yaml:{err.line}: {field}:")

@@ -22,7 +22,6 @@ from plc import rtu_line
 from drive_sim.coupling import DrivePlant
 from drive_sim.drive import Drive
 from drive_sim.inertial_load import InertialLoad
-from rig.profile import Role
 from drive_sim.pymodbus_engine import PtyCable, PymodbusDrive, serve
 
 pytestmark = pytest.mark.serial

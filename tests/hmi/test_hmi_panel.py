@@ -39,7 +39,7 @@ OVERFLOW_JS = """() => {
 
 
 @pytest.fixture
-def panel(page):
+def panel(page):  # noqa: F811  (the imported fixture, by name)
     """A browser page the size of the touch panel."""
     page.set_viewport_size({"width": 800, "height": 480})
     return page
@@ -60,13 +60,13 @@ def panel_hmi(users_file, tmp_path):
     return make
 
 
-def start_program(page, url: str) -> None:
-    page.goto(url + "/hmi#root")
-    page.click('[data-tag="Init_Button"]')
-    expect(page.locator('.lamp[data-tag="Drive_Bus_Standby"]')).to_have_class(re.compile(r"\bon\b"))
-    page.click('[data-tag="Program_Button"]')
-    page.goto(url + "/hmi#program")
-    page.click('[data-tag="Start_Button"]')
+def start_program(tab, url: str) -> None:
+    tab.goto(url + "/hmi#root")
+    tab.click('[data-tag="Init_Button"]')
+    expect(tab.locator('.lamp[data-tag="Drive_Bus_Standby"]')).to_have_class(re.compile(r"\bon\b"))
+    tab.click('[data-tag="Program_Button"]')
+    tab.goto(url + "/hmi#program")
+    tab.click('[data-tag="Start_Button"]')
 
 
 def test_every_screen_fits_the_panel_and_scales_up_on_a_desktop(panel, panel_hmi):

@@ -50,8 +50,9 @@ def test_exact_reduces_to_lever_ratios_for_small_motions(name, x1, x2):
 
 @pytest.mark.parametrize("name", RIGS)
 def test_lever_and_exact_agree_on_a_small_bump(name):
-    small = lambda run: run.model_copy(update={"cams": [c.model_copy(update={"height_m": 0.002})
-                                                        for c in run.cams[:1]]})
+    def small(run):
+        return run.model_copy(update={"cams": [c.model_copy(update={"height_m": 0.002}) for c in run.cams[:1]]})
+
     exact = simulate(small(_run(name, "exact")), 0.6)
     lever = simulate(small(_run(name, "lever")), 0.6)
     peak = np.abs(exact.travel).max()

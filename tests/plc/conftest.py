@@ -6,15 +6,15 @@ from types import SimpleNamespace
 import pytest
 from hypothesis import Phase, settings
 
-# `mutmut run` passes --hypothesis-profile=mutmut (see tests/program/conftest.py): no shrinking.
-settings.register_profile("mutmut", phases=[Phase.explicit, Phase.reuse, Phase.generate], database=None)
-
 from plc.clock import VirtualClock
 from plc.config import CPUConfig
 from plc.cpu import CPU
 from plc.io import MemoryIO
 from plc.program import Network, Program
 from plc.tags import TagTable
+
+# `mutmut run` passes --hypothesis-profile=mutmut (see tests/program/conftest.py): no shrinking.
+settings.register_profile("mutmut", phases=[Phase.explicit, Phase.reuse, Phase.generate], database=None)
 
 TAGS_YAML = """\
 data_blocks:

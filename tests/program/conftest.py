@@ -4,14 +4,14 @@ from __future__ import annotations
 import pytest
 from hypothesis import Phase, settings
 
-# Mutation testing (`mutmut run`, docs/program.md) passes --hypothesis-profile=mutmut: a failing example
-# is enough to kill a mutant, so it is not shrunk (shrinking can take minutes per mutant).
-settings.register_profile("mutmut", phases=[Phase.explicit, Phase.reuse, Phase.generate], database=None)
-
 from job.session import Timing, build_session
 from networks.program_file import TestProgram
 from plc.tags import TagTable
 from networks.program import tags_path
+
+# Mutation testing (`mutmut run`, docs/program.md) passes --hypothesis-profile=mutmut: a failing example
+# is enough to kill a mutant, so it is not shrunk (shrinking can take minutes per mutant).
+settings.register_profile("mutmut", phases=[Phase.explicit, Phase.reuse, Phase.generate], database=None)
 
 
 class FakeScan:
