@@ -142,9 +142,8 @@ RUNS: dict[str, Run | list[Run]] = {
         Run("camdrum bench runtime --json --quick", timeout_s=180, why=SHORT_BENCH),
         Run("camdrum bench drive --json --seconds 0.3", timeout_s=180, why=SHORT_BENCH),
         Run("camdrum bench program --json --quick", timeout_s=180, why=SHORT_BENCH),
-        Run("camdrum bench plant --json --seconds 0.05", timeout_s=180, why=SHORT_BENCH),
-        Run("camdrum bench discovery --no-independent --json --per-effect 1 --duration 5", timeout_s=400,
-            why=SHORT_BENCH)],
+        Run("camdrum bench plant --json --seconds 0.05", timeout_s=180, why=SHORT_BENCH)],
+    # (its fifth, `camdrum bench discovery`, takes over 400 s even shortened: see NOT_RUNNABLE)
     "camdrum bench": Run(expect=("benchmarks:", "runtime", "peers")),
     "camdrum run --s7 1102 --opcua 4840 --comm-config examples/comm.yaml": Run(
         f"camdrum run --s7 1102 --opcua 4840 --comm-config examples/comm.yaml {T3} {STANDIN}", rc=(0, 1), lock="1102",
@@ -189,8 +188,6 @@ RUNS: dict[str, Run | list[Run]] = {
     "camdrum validate $B/2Hz36lbtension0.5amplitude.csv $B/2Hz30lbtension0.5amplitude.csv --json both.json": Run(
         f"camdrum validate {DYNO}/2Hz36lbtension0.5amplitude.csv {DYNO}/2Hz30lbtension0.5amplitude.csv "
         "--json both.json", files=("both.json",), timeout_s=180),
-    "camdrum bench discovery --no-independent --json": Run(
-        "camdrum bench discovery --no-independent --json --per-effect 1 --duration 5", timeout_s=400, why=SHORT_BENCH),
     # docs/hmi.md
     "camdrum hmi --lab --host 0.0.0.0 --tls-cert C --tls-key K": Serve(
         f"camdrum hmi --lab --host 127.0.0.1 --tls-cert hmi.crt --tls-key hmi.key {STANDIN}", ready=HMI, lock="8080",
@@ -239,6 +236,8 @@ NOT_RUNNABLE: dict[str, str] = {
     "camdrum hmi --drive /dev/ttyUSB0": "a real drive on /dev/ttyUSB0",
     "camdrum validate ../shared/data/damper_dyno/*.csv --json r.json": "the whole dyno table of shared/, about a "
         "minute of CPU: tests/discovery/test_discovery_real_recordings.py reads the same files",
+    "camdrum bench discovery --no-independent --json": "the kernel suite: over 400 s on 2 cores even with "
+        "--per-effect 1 --duration 5 (tests/discovery/ test the same validation on its cases)",
     "camdrum bench discovery --independent-only": "the independent suite: 19 fixed cases, over 3 minutes on 2 cores "
         "even with --duration 2 (the kernel suite runs above, shortened)",
     "camdrum bench discovery --independent-only --json": "the independent suite: 19 fixed cases, over 3 minutes on "
