@@ -221,6 +221,7 @@ RUNS: dict[str, Run | list[Run]] = {
     "camdrum bench runtime [--json] [--quick]": Run("camdrum bench runtime --json --quick", timeout_s=180),
 }
 
+PROBE = "a real drive on a serial port (tests/drive/test_drive_probe.py probes the emulated drive and modbus-tk's slave)"
 NOT_RUNNABLE: dict[str, str] = {
     "camdrum run --port /dev/ttyUSB0 --profile nfo-sinus": "a real drive on /dev/ttyUSB0 (the same path against "
                                                            "the emulated drive on a pty: test_program_real_port.py)",
@@ -254,6 +255,13 @@ NOT_RUNNABLE: dict[str, str] = {
     "--no-independent]": "a synopsis; its forms run above",
     "python -m discovery.figures [docs/img] [--bench-cases CASES.json]": "a synopsis; `python -m discovery.figures` "
                                                                           "is above",
+    "camdrum probe --port /dev/ttyUSB0 [--profile P] [--write-test] [--json probe.json]": "a synopsis; " + PROBE,
+    "camdrum probe --port /dev/ttyUSB0 [--profile my-drive.yaml] [--id 1] [--json probe.json]": "a synopsis; " + PROBE,
+    "camdrum probe --port /dev/ttyUSB0@19200 --parity E": PROBE,
+    "camdrum probe --port /dev/ttyUSB0 --write-test": PROBE,
+    "camdrum probe --port tcp://gateway:502": "a Modbus TCP gateway in front of a real drive",
+    "camdrum run --port": "a fragment of prose naming the option, not a command",
+    "camdrum validate --json": "a fragment of prose naming the option, not a command",
 }
 
 

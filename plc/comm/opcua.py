@@ -27,6 +27,7 @@ asyncua has no per-user write rights, so two thin hooks supply them:
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import logging
 from datetime import datetime, timezone
 from pathlib import Path
@@ -139,6 +140,7 @@ class OpcUaDoor:
         self.server = Server(user_manager=self.users)
         self._nodes: dict[ua.NodeId, Tag] = {}
         self._follow: list[tuple[ua.NodeId, Any, ua.VariantType]] = []
+        self._follower: asyncio.Task | None = None
 
     @property
     def url(self) -> str:
@@ -169,9 +171,14 @@ class OpcUaDoor:
         server.iserver.attribute_service = WriteService(server.iserver.aspace, self)
         await self._build()
         await server.start()
-        asyncio.get_running_loop().create_task(self.follow())
+        self._follower = asyncio.get_running_loop().create_task(self.follow())
 
     async def stop(self) -> None:
+        # The follower reads the shared image, which the caller closes next: it must be gone first.
+        if self._follower is not None:
+            self._follower.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await self._follower
         await self.server.stop()
 
     # -- the address space --------------------------------------------------------
