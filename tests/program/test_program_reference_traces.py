@@ -8,6 +8,7 @@ again in that commit (`python tests/program/reference_traces.py record tests/pro
 from __future__ import annotations
 
 import importlib.util
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -21,10 +22,21 @@ FOLDER = HERE / "reference"
 pytestmark = pytest.mark.subprocess
 
 
+@pytest.fixture(scope="module")
+def fingerprints(tmp_path_factory):
+    """Every case, two `camdrum run`s at a time (each is one process on one core): name -> future."""
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        futures = {name: pool.submit(ref.fingerprint, args, tmp_path_factory.mktemp(name))
+                   for name, args in sorted(ref.cases().items())}   # in the order the tests wait for them
+        yield futures
+        for future in futures.values():
+            future.cancel()
+
+
 @pytest.mark.parametrize("name", sorted(ref.cases()))
-def test_the_run_gives_its_recorded_trace(name, tmp_path):
-    got = ref.fingerprint(ref.cases()[name], tmp_path)
-    assert ref.first_difference(ref.load(FOLDER, name), got) is None, ref.first_difference(ref.load(FOLDER, name), got)
+def test_the_run_gives_its_recorded_trace(name, fingerprints):
+    difference = ref.first_difference(ref.load(FOLDER, name), fingerprints[name].result(timeout=600))
+    assert difference is None, difference
 
 
 def test_a_changed_run_is_told_apart(tmp_path):
