@@ -11,7 +11,8 @@ drive (`drive_sim.rtu`, `drive_sim.slave`, `drive_sim.server`,
 - the character time and the t1.5 / t3.5 times (`LineFormat.char_ns`,
   `t15_ns`, `t35_ns`), the wire time of a transaction;
 - CRC-16/MODBUS (`crc16`, `with_crc`, `crc_ok`);
-- frame lengths (`request_length`, `reply_length`, `announced_length`);
+- frame lengths (`request_length`, `reply_length`, `announced_length` of a reply,
+  `announced_request_length` of a request);
 - `sleep_until`, the absolute-deadline sleep both ends pace the line with.
 
 Times ("MODBUS over Serial Line" V1.02 §2.5.1.1). A character is a start bit, 8
@@ -212,6 +213,41 @@ def announced_length(head: bytes) -> int | None:
     if function in (1, 2, 3, 4):
         return 5 + head[2]
     return None
+
+
+_FIXED_REQUEST_LENGTH = {1: 8, 2: 8, 3: 8, 4: 8, 5: 8, 6: 8, 7: 4, 8: 8, 11: 4, 12: 4, 17: 4, 22: 10, 24: 6}
+"""Request frames of fixed length, by function code (FC8: the usual 2 data bytes of a diagnostic)."""
+_COUNTED_REQUEST_LENGTH = {15: (6, 9), 16: (6, 9), 20: (2, 5), 21: (2, 5), 23: (10, 13)}
+"""Request frames that carry a byte count: function code -> (index of the count, length without the counted bytes)."""
+
+
+def request_head_length(function: int) -> int | None:
+    """How many leading bytes of a request with this function code tell its length; None for codes this layer does not know.
+
+    2 (id and function code) for fixed-length requests; up to and including the byte
+    count for FC15, 16, 20, 21 and 23.
+    """
+    if function in _FIXED_REQUEST_LENGTH:
+        return 2
+    if function in _COUNTED_REQUEST_LENGTH:
+        return _COUNTED_REQUEST_LENGTH[function][0] + 1
+    return None
+
+
+def announced_request_length(head: bytes) -> int | None:
+    """The length of the request frame that starts with `head`, as far as its bytes tell.
+
+    What a slave needs when gaps cannot delimit frames (behind a USB adapter): FC1-6
+    are 8 bytes, FC16 9 + its byte count, and so on. None while fewer than
+    `request_head_length` bytes are in, or for a function code this layer does not know.
+    The byte count is taken as sent; whether it fits the quantity is the slave's to check.
+    """
+    if len(head) < 2 or (need := request_head_length(head[1])) is None or len(head) < need:
+        return None
+    if head[1] in _FIXED_REQUEST_LENGTH:
+        return _FIXED_REQUEST_LENGTH[head[1]]
+    at, base = _COUNTED_REQUEST_LENGTH[head[1]]
+    return base + head[at]
 
 
 def sleep_until(deadline_ns: int, clock: Clock = time.monotonic_ns) -> None:
