@@ -5,8 +5,10 @@
   camdrum drive --port socket://127.0.0.1:5020   # connect to a TCP byte stream
   camdrum drive --listen 127.0.0.1:5020          # or accept one (masters use socket://)
   camdrum drive --pty --engine pymodbus          # pymodbus's own server and datastore (no pacing)
+  camdrum drive --port /dev/ttyS0 --framing strict   # t1.5/t3.5 framing, for a true UART
 
-On exit (Ctrl-C, SIGTERM, peer gone) one JSON line of counters goes to stderr.
+The first line on stderr says how requests are framed: by their length (the default,
+right behind a USB adapter) or strictly by t1.5/t3.5. On exit (Ctrl-C, SIGTERM, peer gone) one JSON line of counters goes to stderr.
 """
 from __future__ import annotations
 
@@ -32,7 +34,7 @@ from rig.profile import load_profile
 from rig.yamlconfig import ConfigError, validate_yaml
 from drive_sim.pty import open_pty_pair
 from drive_sim.pymodbus_engine import PtyCable, PymodbusDrive, serve
-from drive_sim.server import RtuServer
+from drive_sim.server import FRAME_TIMEOUT_NS, FRAMINGS, RtuServer
 from drive_sim.slave import RtuSlave
 from plc.rtu_line import LineFormat
 
@@ -53,8 +55,14 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--watchdog-ms", type=int, default=1000, help="comm-loss watchdog, 0 = off")
     ap.add_argument("--initial-mode", choices=("local", "bus"), default="local")
     ap.add_argument("--knob-hz", type=float, default=0.0, help="position of the manual knob [Hz]")
+    ap.add_argument("--framing", choices=FRAMINGS, default="length",
+                    help="length: a request ends when its announced length is in (behind a USB adapter, "
+                         "which delivers bytes in chunks 1-16 ms apart); strict: t3.5 ends a frame and a gap "
+                         "> t1.5 voids it (a true UART)")
+    ap.add_argument("--frame-timeout-ms", type=float, default=FRAME_TIMEOUT_NS / 1e6,
+                    help="length framing: drop a frame whose rest has not come this long after its last byte")
     ap.add_argument("--t15-slack-ms", type=float, default=1.0,
-                    help="void a frame on an idle gap > t1.5 + this (OS jitter allowance; 0 = strict)")
+                    help="strict framing: void a frame on an idle gap > t1.5 + this (OS jitter allowance; 0 = strict)")
     ap.add_argument("--faults", type=Path, help="YAML file of fault settings (see docs/drive.md)")
     for kind in FaultKind:
         ap.add_argument(f"--fault-{kind.value.replace('_', '-')}", type=float, metavar="P",
@@ -88,6 +96,21 @@ def fault_config(args: argparse.Namespace) -> FaultConfig:
         raise ValueError(f"fault options: {field}: {err['msg'].removeprefix('Value error, ')}") from None
 
 
+def framing_report(args: argparse.Namespace, line: LineFormat) -> tuple[dict, str]:
+    """The receiver's mode and its setting (for the exit report), and one sentence saying so (printed first)."""
+    t35_ms = line.t35_ns / 1e6
+    if args.framing == "length":
+        timeout_ms = max(args.frame_timeout_ms, t35_ms)
+        return {"mode": "length", "frame_timeout_ms": timeout_ms}, (
+            f"framing length: a request ends when its announced length is in (its rest waited for {timeout_ms:g} ms), "
+            f"else after t3.5 = {t35_ms:.3f} ms of silence; gaps inside a frame are not checked "
+            "(--framing strict for a true UART)")
+    void_ms = line.t15_ns / 1e6 + args.t15_slack_ms
+    return {"mode": "strict", "t15_slack_ms": args.t15_slack_ms}, (
+        f"framing strict: t3.5 = {t35_ms:.3f} ms of silence ends a frame, an idle gap > t1.5 + "
+        f"{args.t15_slack_ms:g} ms = {void_ms:.3f} ms voids it (a true UART; behind a USB adapter use --framing length)")
+
+
 def host_port(text: str, option: str) -> tuple[str, int]:
     """HOST:PORT (HOST may be empty: 127.0.0.1) of a TCP option, or a ValueError naming the option."""
     host, sep, port = text.rpartition(":")
@@ -112,8 +135,8 @@ def main(argv: list[str]) -> int:
     except (ConfigError, ValueError) as exc:
         print(f"camdrum drive: {exc}", file=sys.stderr)
         return 2
-    if args.turnaround_ms < 0 or args.t15_slack_ms < 0:
-        print("camdrum drive: --turnaround-ms and --t15-slack-ms must be >= 0", file=sys.stderr)
+    if min(args.turnaround_ms, args.t15_slack_ms, args.frame_timeout_ms) < 0:
+        print("camdrum drive: --turnaround-ms, --t15-slack-ms and --frame-timeout-ms must be >= 0", file=sys.stderr)
         return 2
     drive.set_knob(args.knob_hz, run=args.knob_hz != 0)
     model = DrivePlant(drive, InertialLoad(t0_ns=drive.t_ns))
@@ -128,9 +151,13 @@ def main(argv: list[str]) -> int:
         print(f"camdrum drive: {exc}", file=sys.stderr)
         return 2
 
+    framing, says = framing_report(args, line)
+    print(f"camdrum drive: {says}", file=sys.stderr, flush=True)
+
     def serve(fd: int) -> RtuServer:
-        server = RtuServer(fd, slave, line, model, clock=clock, t15_slack_ns=round(args.t15_slack_ms * 1e6),
-                           verbose=args.verbose)
+        server = RtuServer(fd, slave, line, model, clock=clock, framing=args.framing,
+                           t15_slack_ns=round(args.t15_slack_ms * 1e6),
+                           frame_timeout_ns=round(args.frame_timeout_ms * 1e6), verbose=args.verbose)
         server.serve(stop)
         return server
 
@@ -182,7 +209,8 @@ def main(argv: list[str]) -> int:
             for s in servers:
                 for k, v in s.stats.items():
                     totals[f"line_{k}"] = totals.get(f"line_{k}", 0) + v
-            report = {"stats": totals, "faults": dict(faults.counts),
+            report = {"framing": framing,
+                      "stats": totals, "faults": dict(faults.counts),
                       "cpu_ns_handling": sum(s.cpu_ns for s in servers), "cpu_ns_process": time.process_time_ns()}
             print(json.dumps(report), file=sys.stderr, flush=True)
     return 0
@@ -193,6 +221,7 @@ def _serve_pymodbus(args: argparse.Namespace, drive: Drive, model: DrivePlant, l
     """`--engine pymodbus`: the same drive behind pymodbus's ModbusSerialServer."""
     paced_only = [opt for opt, given in (
         ("--turnaround-ms", args.turnaround_ms != 0),
+        ("--framing strict", args.framing == "strict"),
         ("--faults/--fault-*", args.faults is not None or any(getattr(args, f"fault_{k.value}") for k in FaultKind)),
         ("--port socket://", bool(args.port and args.port.startswith("socket://"))),
     ) if given]
@@ -205,6 +234,9 @@ def _serve_pymodbus(args: argparse.Namespace, drive: Drive, model: DrivePlant, l
     except ValueError as exc:
         print(f"camdrum drive: {exc}", file=sys.stderr)
         return 2
+
+    print("camdrum drive: framing by pymodbus's RTU framer (by length, hunting byte by byte; no t1.5/t3.5)",
+          file=sys.stderr, flush=True)
 
     def ready(address: str) -> None:
         print(address, flush=True)
@@ -224,6 +256,6 @@ def _serve_pymodbus(args: argparse.Namespace, drive: Drive, model: DrivePlant, l
         print(f"camdrum drive: {exc}", file=sys.stderr)
         return 1
     finally:
-        report = {"engine": "pymodbus", "stats": dict(engine.stats), "cpu_ns_process": time.process_time_ns()}
+        report = {"engine": "pymodbus", "framing": {"mode": "pymodbus"}, "stats": dict(engine.stats), "cpu_ns_process": time.process_time_ns()}
         print(json.dumps(report), file=sys.stderr, flush=True)
     return 0

@@ -50,7 +50,7 @@ def _arrival_panel(ax) -> None:
     asm = FrameAssembler(LINE, t15_slack_ns=0)
     t_junk, t_frame = 1 * round(MS), 7 * round(MS)  # two pty writes, one stamp each
     asm.feed(junk, t_junk)
-    closed = asm.feed(frame, t_frame)  # the serving loop was late: this read is the first news
+    [closed] = asm.feed(frame, t_frame)  # the serving loop was late: this read is the first news
     second = asm.poll(t_frame + LINE.t35_ns)
     for t, data, color in ((t_junk, junk, "tab:gray"), (t_frame, frame, "tab:green")):
         ax.barh(1.0, 0.25, left=t / MS - 0.25, height=0.5, color=color, edgecolor="k")

@@ -49,7 +49,7 @@ def pty_server(nfo):
     pair = open_pty_pair()
     drive = Drive(nfo, watchdog_ms=0, initial_mode="bus")
     slave = RtuSlave(drive, slave_id=1)
-    server = RtuServer(pair.fd, slave, LineFormat(9600, "N", 1), t15_slack_ns=0)  # the letter of the standard
+    server = RtuServer(pair.fd, slave, LineFormat(9600, "N", 1), framing="strict", t15_slack_ns=0)  # the letter of the standard
     stop = threading.Event()
     thread = threading.Thread(target=server.serve, args=(stop,), daemon=True)
     thread.start()

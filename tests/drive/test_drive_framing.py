@@ -1,4 +1,4 @@
-"""Frame delimiting by silence (t1.5 / t3.5), in virtual time.
+"""Strict framing: frames delimited by silence (t1.5 / t3.5), in virtual time.
 
 Times are arrivals: a byte is seen when its stop bit ends, so two bytes sent back to
 back arrive one character time apart, and the idle time between them is the arrival
@@ -41,7 +41,7 @@ def test_a_frame_ends_only_after_t35_of_silence():
     end = feed_chars(asm, FRAME, 0, [LINE.char_ns] * 7)
     assert asm.deadline() == end + LINE.t35_ns
     assert asm.poll(end + LINE.t35_ns - 1) is None
-    assert asm.poll(end + LINE.t35_ns) == (FRAME, False, end)
+    assert asm.poll(end + LINE.t35_ns) == (FRAME, None, end)
     assert asm.poll(end + 10 * LINE.t35_ns) is None and asm.deadline() is None
 
 
@@ -51,7 +51,7 @@ def test_t15_is_measured_on_the_idle_time_alone():
     Arrivals 1.0417 + 0.6 = 1.64 ms apart are more than t1.5 (1.5625 ms) apart, yet the line
     was idle only 0.6 ms; the frame is void only once the idle time itself exceeds 1.5625 ms.
     """
-    for idle_ns, voided in ((600_000, False), (1_562_000, False), (1_563_000, True)):
+    for idle_ns, voided in ((600_000, None), (1_562_000, None), (1_563_000, "t15")):
         asm = FrameAssembler(LINE, t15_slack_ns=0)
         end = feed_chars(asm, FRAME, 0, [LINE.char_ns, LINE.char_ns + idle_ns] + [LINE.char_ns] * 5)
         assert asm.poll(end + LINE.t35_ns) == (FRAME, voided, end), idle_ns
@@ -64,14 +64,14 @@ def test_a_frame_is_closed_by_its_last_arrival_however_late_it_is_noticed():
     asm.feed(junk, 1_000_000)
     # nobody polled in between: the next frame's stamp is the first news of the silence
     closed = asm.feed(FRAME, 1_000_000 + 6_000_000)
-    assert closed == (junk, False, 1_000_000)
-    assert asm.poll(7_000_000 + LINE.t35_ns) == (FRAME, False, 7_000_000)
+    assert closed == [(junk, None, 1_000_000)]
+    assert asm.poll(7_000_000 + LINE.t35_ns) == (FRAME, None, 7_000_000)
     # two whole frames stamped 5 ms apart are two frames
     asm.feed(FRAME, 20_000_000)
-    assert asm.feed(FRAME, 25_000_000) == (FRAME, False, 20_000_000)
+    assert asm.feed(FRAME, 25_000_000) == [(FRAME, None, 20_000_000)]
     # but a stamp less than t3.5 after the last one continues the frame
     asm.feed(junk, 40_000_000)
-    assert asm.feed(FRAME, 40_000_000 + LINE.t35_ns - 1) is None
+    assert asm.feed(FRAME, 40_000_000 + LINE.t35_ns - 1) == []
 
 
 @settings(max_examples=60, deadline=None)
@@ -96,21 +96,20 @@ def test_gaps_decide_one_frame_void_or_two(data):
             t += gaps[i - 1]
         if (got := asm.poll(t)) is not None:
             out.append(got[:2])
-        if (got := asm.feed(bytes([b]), t)) is not None:
-            out.append(got[:2])
+        out += [got[:2] for got in asm.feed(bytes([b]), t)]
     out.append(asm.poll(t + LINE.t35_ns)[:2])
     if kind == "ok":
-        assert out == [(FRAME, False)]
+        assert out == [(FRAME, None)]
     elif kind == "void":
-        assert out == [(FRAME, True)]
+        assert out == [(FRAME, "t15")]
     else:
-        assert out == [(FRAME[: k + 1], False), (FRAME[k + 1:], False)]
+        assert out == [(FRAME[: k + 1], None), (FRAME[k + 1:], None)]
 
 
 def test_an_overlong_frame_is_voided():
     asm = FrameAssembler(LINE)
     asm.feed(bytes(300), 0)
-    assert asm.poll(LINE.t35_ns) == (bytes(300), True, 0)
+    assert asm.poll(LINE.t35_ns) == (bytes(300), "too_long", 0)
 
 
 def test_a_late_reader_does_not_void_a_frame_sent_at_wire_speed():
@@ -120,11 +119,11 @@ def test_a_late_reader_does_not_void_a_frame_sent_at_wire_speed():
     # the next three bytes came at character time but we only woke 3 characters later
     asm.feed(FRAME[2:5], 3 * c)
     asm.feed(FRAME[5:], 6 * c)
-    assert asm.poll(6 * c + LINE.t35_ns) == (FRAME, False, 6 * c)
+    assert asm.poll(6 * c + LINE.t35_ns) == (FRAME, None, 6 * c)
     # one byte alone after the same wait had 2 characters of idle before it: a real gap
     asm.feed(FRAME[:2], 10 * c)
     asm.feed(FRAME[2:3], 13 * c)
-    assert asm.poll(13 * c + LINE.t35_ns) == (FRAME[:3], True, 13 * c)
+    assert asm.poll(13 * c + LINE.t35_ns) == (FRAME[:3], "t15", 13 * c)
 
 
 def test_parity_lengthens_the_character_and_with_it_the_frame_gaps():
@@ -141,7 +140,7 @@ def test_parity_lengthens_the_character_and_with_it_the_frame_gaps():
         asm = FrameAssembler(line, t15_slack_ns=0)
         end = feed_chars(asm, FRAME, 0, [line.char_ns] * 3 + [line.char_ns + idle] + [line.char_ns] * 3)
         results.append(asm.poll(end + line.t35_ns)[:2])
-    assert results == [(FRAME, True), (FRAME, False)]
+    assert results == [(FRAME, "t15"), (FRAME, None)]
 
 
 def test_the_docs_timing_figure_is_drawn_from_the_assembler(tmp_path):

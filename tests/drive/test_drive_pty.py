@@ -128,7 +128,7 @@ def late_server(nfo):
     pair = open_pty_pair()
     slave = RtuSlave(Drive(nfo, watchdog_ms=0, initial_mode="bus"), slave_id=1)
     server = RtuServer(pair.fd, slave, rtu_line.LineFormat(9600, "N", 1), _StallingModel(), tick_ns=1_000_000,
-                       t15_slack_ns=0)
+                       framing="strict", t15_slack_ns=0)
     stop = threading.Event()
     thread = threading.Thread(target=server.serve, args=(stop,), daemon=True)
     thread.start()
