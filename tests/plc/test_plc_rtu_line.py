@@ -13,6 +13,7 @@ from plc import rtu_line
 from plc.rtu_line import (
     LineFormat,
     announced_length,
+    announced_request_length,
     crc16,
     crc_ok,
     parse_parity,
@@ -95,6 +96,18 @@ def test_announced_length_of_a_reply_head():
     assert announced_length(b"\x01\x06\x00") == announced_length(b"\x01\x10\x00") == 8
     assert announced_length(b"\x01\x83\x02") == 5                      # exception
     assert announced_length(b"\x01\x2b\x0e") is None                   # a code the layer does not know
+
+
+def test_announced_length_of_a_request_head():
+    """What a slave behind a USB adapter delimits requests by: the function code, and for FC15/16 the byte count."""
+    assert announced_request_length(b"\x01") is None                          # no function code yet
+    assert [announced_request_length(bytes([1, fc])) for fc in (1, 2, 3, 4, 5, 6)] == [8] * 6
+    assert announced_request_length(b"\x01\x10\x00\x00\x00\x02") is None   # FC16: byte count not in yet
+    assert announced_request_length(b"\x01\x10\x00\x00\x00\x02\x04") == 13
+    assert announced_request_length(b"\x01\x0f\x00\x00\x00\x0a\x02") == 11 == request_length(15, 10)
+    assert announced_request_length(b"\x01\x11") == 4                         # report server id: id, FC, CRC
+    assert announced_request_length(b"\x01\x2b\x0e") is None                 # a code the layer does not know
+    assert rtu_line.request_head_length(16) == 7 and rtu_line.request_head_length(0x2B) is None
 
 
 @pytest.mark.parametrize("given_,parity", [("N", "N"), ("e", "E"), (" O ", "O"), (0, "N"), (1, "O"), (2, "E")])
