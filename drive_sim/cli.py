@@ -152,7 +152,6 @@ def main(argv: list[str]) -> int:
         return 2
 
     framing, says = framing_report(args, line)
-    print(f"camdrum drive: {says}", file=sys.stderr, flush=True)
 
     def serve(fd: int) -> RtuServer:
         server = RtuServer(fd, slave, line, model, clock=clock, framing=args.framing,
@@ -184,6 +183,7 @@ def main(argv: list[str]) -> int:
             where = args.port or (f"--listen {args.listen}" if args.listen else "a pty pair")
             print(f"camdrum drive: cannot open {where}: {getattr(exc, 'strerror', None) or exc}", file=sys.stderr)
             return 2
+        print(f"camdrum drive: {says}", file=sys.stderr, flush=True)  # the line is open: say how it is read
         try:
             if args.listen:
                 h, p = listener.getsockname()[:2]
@@ -235,10 +235,9 @@ def _serve_pymodbus(args: argparse.Namespace, drive: Drive, model: DrivePlant, l
         print(f"camdrum drive: {exc}", file=sys.stderr)
         return 2
 
-    print("camdrum drive: framing by pymodbus's RTU framer (by length, hunting byte by byte; no t1.5/t3.5)",
-          file=sys.stderr, flush=True)
-
     def ready(address: str) -> None:
+        print("camdrum drive: framing by pymodbus's RTU framer (by length, hunting byte by byte; no t1.5/t3.5)",
+              file=sys.stderr, flush=True)
         print(address, flush=True)
 
     try:

@@ -213,6 +213,9 @@ def test_paced_only_options_are_refused_with_the_pymodbus_engine():
     done = subprocess.run([sys.executable, "-m", "camdrum.cli", "drive", "--engine", "pymodbus", "--pty",
                            "--turnaround-ms", "5"], cwd=REPO, env=env, capture_output=True, text=True, timeout=20)
     assert done.returncode == 2 and "--turnaround-ms" in done.stderr
+    done = subprocess.run([sys.executable, "-m", "camdrum.cli", "drive", "--engine", "pymodbus", "--pty",
+                           "--framing", "strict"], cwd=REPO, env=env, capture_output=True, text=True, timeout=20)
+    assert done.returncode == 2 and "--framing strict" in done.stderr
 
 
 def _read(fd, n, timeout_s=1.0):
