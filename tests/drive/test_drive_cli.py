@@ -68,6 +68,7 @@ def test_bad_profile_is_reported_with_file_and_line(tmp_path):
     (["--listen", "127.0.0.1:99999"], "--listen: expected HOST:PORT with a port 0..65535"),
     (["--port", "socket://localhost"], "--port socket://HOST:PORT: expected HOST:PORT"),
     (["--pty", "--watchdog-ms", "-1"], "watchdog_ms must be >= 0"),
+    (["--pty", "--frame-timeout-ms", "-1"], "--frame-timeout-ms must be >= 0"),
     (["--pty", "--faults", "no/such/faults.yaml"], "no/such/faults.yaml: cannot read"),
     (["--port", "/dev/ttyNOPE9"], "cannot open /dev/ttyNOPE9"),
 ])
