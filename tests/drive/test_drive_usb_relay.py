@@ -123,15 +123,23 @@ def test_strict_framing_loses_most_requests_through_the_same_relay(relayed, reg)
 
 
 def test_camdrum_run_port_completes_through_the_relay(relayed, tmp_path):
-    """The soft-PLC as master, both directions chunked: the program completes and no transaction fails."""
+    """The soft-PLC as master, both directions chunked: the program completes and no transaction fails.
+
+    Tried twice when the first run went to STOP on its first scans (maximum cycle time exceeded
+    while starting on a loaded machine: issue 23, item 2, not the line); the drive serves both runs.
+    """
     relay, proc = relayed(seed=3)
     prog, out = tmp_path / "two.yaml", tmp_path / "s.json"
     prog.write_text("name: two\nsteps:\n  - {speed_kmh: 12, rotations: 2}\n")
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     try:
-        run = subprocess.run([sys.executable, "-m", "camdrum.cli", "run", str(prog), "--port", relay.path,
-                              "--emulated-drive", "--timeout", "15", "--rotations", "estimate", "--no-trace",
-                              "--json", str(out)], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
+        for _ in range(2):
+            run = subprocess.run([sys.executable, "-m", "camdrum.cli", "run", str(prog), "--port", relay.path,
+                                  "--emulated-drive", "--timeout", "15", "--rotations", "estimate", "--no-trace",
+                                  "--json", str(out)], cwd=tmp_path, env=env, capture_output=True, text=True,
+                                 timeout=60)
+            if "maximum cycle time" not in run.stderr:
+                break
     finally:
         report, _ = report_of(proc)
     assert run.returncode == 0, run.stderr
