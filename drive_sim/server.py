@@ -183,8 +183,9 @@ class LengthFramer:
 
     framing = "length"
 
-    def __init__(self, line: LineFormat, slave_id: int, frame_timeout_ns: int = FRAME_TIMEOUT_NS) -> None:
-        self.line, self.ids = line, (slave_id, BROADCAST)
+    def __init__(self, line: LineFormat, slave_id: int | None, frame_timeout_ns: int = FRAME_TIMEOUT_NS) -> None:
+        """`slave_id` None: measure requests to any id (a slave behind a wrapper that does not say its id)."""
+        self.line, self.ids = line, None if slave_id is None else (slave_id, BROADCAST)
         self.frame_timeout_ns = max(line.t35_ns, frame_timeout_ns)
         self.buf = bytearray()
         self.last_ns = 0
@@ -192,13 +193,16 @@ class LengthFramer:
     def _awaited(self) -> bool:
         """Whether the frame in progress may still be a request to this slave whose length is not yet in."""
         buf = self.buf
-        if not buf or buf[0] not in self.ids:
+        if not buf or not self._ours(buf[0]):
             return False
         if len(buf) < 2:
             return True
         if (head := request_head_length(buf[1])) is None:
             return False
         return len(buf) < head or len(buf) < announced_request_length(buf) <= MAX_ADU_BYTES
+
+    def _ours(self, sid: int) -> bool:
+        return self.ids is None or sid in self.ids
 
     def _silence_ns(self) -> int:
         return self.frame_timeout_ns if self._awaited() else self.line.t35_ns
@@ -215,7 +219,7 @@ class LengthFramer:
             closed.append(self._close())
         self.buf += data
         self.last_ns = arrived_ns
-        while self.buf and self.buf[0] in self.ids and (n := announced_request_length(self.buf)) is not None \
+        while self.buf and self._ours(self.buf[0]) and (n := announced_request_length(self.buf)) is not None \
                 and n <= min(len(self.buf), MAX_ADU_BYTES):
             closed.append(Frame(bytes(self.buf[:n]), None, arrived_ns))
             del self.buf[:n]
@@ -242,7 +246,7 @@ VOID_REASONS = {"t15": "gap > t1.5 inside the frame", "too_long": "longer than 2
                 "partial": "its announced length did not come within the frame timeout"}
 
 
-def make_framer(framing: str, line: LineFormat, slave_id: int, t15_slack_ns: int = 1_000_000,
+def make_framer(framing: str, line: LineFormat, slave_id: int | None, t15_slack_ns: int = 1_000_000,
                 frame_timeout_ns: int = FRAME_TIMEOUT_NS) -> FrameAssembler | LengthFramer:
     """The receiver for `framing` ("length" or "strict"); each takes only its own setting."""
     if framing == "length":
@@ -329,7 +333,8 @@ class RtuServer:
         self.fd, self.slave, self.line, self.model = fd, slave, line, model
         self.clock, self.tick_ns, self.verbose = clock, tick_ns, verbose
         self.ticker = ModelTicker(model, clock, tick_ns)
-        self.assembler = make_framer(framing, line, slave.slave_id, t15_slack_ns, frame_timeout_ns)
+        # wrappers of the slave (job.serial_line.SerialLine, test doubles) need not say its id: then any id is measured
+        self.assembler = make_framer(framing, line, getattr(slave, "slave_id", None), t15_slack_ns, frame_timeout_ns)
         self.stats: Counter[str] = Counter()
         self.cpu_ns = 0
         """Process CPU time spent from each frame's end to its reply's last byte."""

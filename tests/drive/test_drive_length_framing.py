@@ -78,6 +78,12 @@ def test_what_cannot_be_measured_falls_back_to_t35_of_silence():
     assert framer.deadline() == FRAME_TIMEOUT_NS
 
 
+def test_with_no_id_given_requests_to_any_id_are_measured():
+    frame = rtu.read_request(7, 0x0400, 1)
+    out, end = chunked(LengthFramer(LINE, slave_id=None), frame, [3], [0, 12 * MS])
+    assert out == [(frame, None, end)]
+
+
 def test_broadcasts_are_measured_too():
     frame = rtu.write_single_request(0, 0x0440, 5)
     framer = LengthFramer(LINE, slave_id=1)
