@@ -28,3 +28,15 @@ class DrivePlant:
             self.state = self.plant.step(t, self.drive.output_hz, relays)
             self.t_ns = t
         return self.state
+
+    def rest_to(self, t_ns: int) -> PlantState:
+        """Bring both to `t_ns` as `advance_to` does, in one step if nothing moves (the drive stopped
+        and the drum standing): waiting for the PLC to start costs no integration."""
+        if self.drive.output_hz or self.drive.target_hz or self.state.drum_hz:
+            return self.advance_to(t_ns)
+        if t_ns < self.t_ns:
+            raise ValueError(f"time went backwards: {t_ns} < {self.t_ns}")
+        self.drive.advance(t_ns, self.state.load_torque_motor_nm)
+        self.state = self.plant.step(t_ns, self.drive.output_hz, Relays())
+        self.t_ns = t_ns
+        return self.state

@@ -16,6 +16,7 @@ replace what the channel would report, as a fake sensor on the terminals would.
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import struct
 
@@ -60,6 +61,11 @@ class PlantIO:
         self.thermocouples: dict[int, int] = {}
         self._input = _HscInput(hsc, 0 if rotations else math.floor(self.state.drum_revolutions))
         self.hsc = self._input.hsc
+
+    def rest_to(self, now_ns: int) -> None:
+        """Bring the drive and the plant, at rest, to `now_ns` in one step: the CPU's start-up time."""
+        with self.lock or contextlib.nullcontext():
+            self.state = self.drive_plant.rest_to(max(now_ns, self.drive_plant.t_ns))
 
     def write_outputs(self, q: bytes, now_ns: int) -> None:
         b = q[0]

@@ -237,8 +237,8 @@ class Session:
     observer: Observer = field(default_factory=Observer)
     verbose: bool = True
     wiring: Wiring = Wiring.EMBEDDED
-    t0_ns: int = 0
-    """The CPU clock at start-up (at build time until then): scripted times and PLC times count from it."""
+    t0_ns: int | None = None
+    """The CPU clock at start-up (None before it): scripted times and PLC times count from it."""
     _closers: list = field(default_factory=list)
     _last_progress: float = 0.0
     cpu_stop_s: float | None = None     # PLC time at which the CPU went to STOP by itself
@@ -247,17 +247,27 @@ class Session:
 
     @property
     def elapsed_s(self) -> float:
-        return (self.cpu.now_ns - self.t0_ns) / 1e9
+        """PLC time since start-up [s]; 0 before it."""
+        return 0.0 if self.t0_ns is None else (self.cpu.now_ns - self.t0_ns) / 1e9
 
     def progress(self, text: str) -> None:
         if self.verbose:
             print(f"[{self.elapsed_s:9.2f} s] {text}", file=sys.stderr, flush=True)
 
     def start(self) -> None:
-        """STARTUP, once: the CPU goes to RUN."""
+        """STARTUP, once: the CPU goes to RUN, and its time begins.
+
+        Called when the program is ready to scan: the plant's tables, the communication doors and
+        the link are up. The CPU's time starts after its own preparation (`CPU.startup`), and the
+        emulated drive and the plant, at rest since they were built, are brought to that time in one
+        step, so the first cycle steps them only through its own time: no start-up work is charged
+        to a cycle (in real time an OPC UA door can take seconds to come up).
+        """
         if self.cpu.mode == "STOP" and self.cpu.scan_count == 0 and self.cpu.stop_reason is None:
-            self.t0_ns = self.cpu.now_ns
             self.cpu.startup()
+            self.t0_ns = self.cpu.started_ns
+            if self.drive_plant is not None:
+                self.io.rest_to(self.t0_ns)
 
     def step(self) -> None:
         """One PLC scan (with the scripted actions due before it)."""
@@ -437,7 +447,7 @@ def build_session(program: str | TestProgram = "demo", *, plc_program: ProgramFa
     cycle_ns = round(timing.cycle_ms * 1e6)
     closers: list = []
     emulated = slave = plant_obj = drive_plant = None
-    t0 = time.monotonic_ns() if wiring.real_time else 0
+    t0 = time.monotonic_ns() if wiring.real_time else 0     # the models' origin; the CPU's time begins at start()
     if wiring is not Wiring.PORT:
         emulated = Drive(prof, watchdog_ms=drive.watchdog_ms, t0_ns=t0)
         slave = RtuSlave(emulated, 1, Faults(drive.faults))
@@ -498,7 +508,7 @@ def build_session(program: str | TestProgram = "demo", *, plc_program: ProgramFa
         raise
     session = Session(cpu=cpu, program=test_program, port=mb_port, io=io, drive=emulated, slave=slave, line=line,
                       rotations=source, plant=plant_obj, drive_plant=drive_plant, runner=runner, master=master,
-                      verbose=verbose, wiring=wiring, t0_ns=t0, _closers=closers)
+                      verbose=verbose, wiring=wiring, _closers=closers)
     runner.on_fire = lambda what: session.progress(f"action: {what}")
     return session
 

@@ -12,9 +12,11 @@ One RUN cycle, in this order and no other:
    one cycle), write the trace record, call the cycle-end hooks (the communication
    doors copy the image they serve there), pad to the minimum cycle time.
 
-STARTUP clears the input and output images and the non-retentive memory (tags with
-``retain: true`` keep their bytes), then runs the startup block (OB100). STOP sets
-the outputs to their safe values and writes them to the driver at once.
+STARTUP prepares the cyclic networks (a ladder network compiles its rungs), then
+clears the input and output images and the non-retentive memory (tags with
+``retain: true`` keep their bytes) and runs the startup block (OB100). The CPU's
+time starts after the preparation, so no cycle is charged for it. STOP sets the
+outputs to their safe values and writes them to the driver at once.
 """
 from __future__ import annotations
 
@@ -97,6 +99,10 @@ class CPU:
         self.stop_reason = None
         self._stop_request = None
         self._started = True
+        for net in self.program.networks + self.program.time_error:
+            prepare = getattr(net, "prepare", None)     # a Program takes any object with run(s)
+            if prepare is not None:
+                prepare(self.ctx)
         t = self.clock.now_ns()
         self._t0 = self._deadline = t
         self._clock_step = None
@@ -301,6 +307,11 @@ class CPU:
     @property
     def now_ns(self) -> int:
         return self.clock.now_ns()
+
+    @property
+    def started_ns(self) -> int:
+        """The clock at the last STARTUP, after the networks were prepared: where the CPU's time begins."""
+        return self._t0
 
     def read(self, tag: str) -> Any:
         """A tag's (or ``%`` address's) current value."""

@@ -2,7 +2,9 @@
 
 A network is a small class with a `number`, a `title` and `run(s)`. Stateful
 instructions (timers, edges, counters) are created in its ``__init__`` and called
-in `run`, like instance data blocks that live as long as the program.
+in `run`, like instance data blocks that live as long as the program. `prepare(s)`
+is called once at STARTUP with the context the network will run on, for work that
+must not fall into a cycle (a ladder network compiles its rungs there).
 """
 from __future__ import annotations
 
@@ -19,6 +21,9 @@ class Network:
 
     def run(self, s) -> None:
         raise NotImplementedError(f"network {self.number} has no run()")
+
+    def prepare(self, s) -> None:
+        """Called at STARTUP, before the first cycle, with the context `run` will get."""
 
     def __repr__(self) -> str:
         return f"<Network {self.number} {self.title!r}>"

@@ -1,9 +1,10 @@
 """A network declared as ladder rungs: the same `Network` interface the CPU runs.
 
 ``LadderNetwork(number, title, rungs)`` makes each box's instance (its instance
-DB) once, gives every local (``#name``) a slot, and compiles the rungs the first
-time it runs on a scan context: bound straight to the CPU's memory when the
-context is the plain untraced one, through the context otherwise (tracing,
+DB) once, gives every local (``#name``) a slot, and compiles the rungs for the
+scan context it runs on (at STARTUP, `prepare`, so no cycle pays for it; or the
+first time it runs on another context): bound straight to the CPU's memory when
+the context is the plain untraced one, through the context otherwise (tracing,
 replay, test doubles), so a traced run records every access.
 """
 from __future__ import annotations
@@ -53,11 +54,13 @@ class LadderNetwork(Network):
         return {name: self.statics[i] for name, i in self._locals.items()}
 
     def run(self, s) -> None:
-        # The compiled function takes this method's place on the instance; it checks
-        # that it is called with the context it was bound to, and comes back here if not.
-        fn = compile_network(self, s if type(s) is ScanContext else None, bound_to=s, rebind=self._rebind)
-        self.run = fn
-        fn(s)
+        self.prepare(s)
+        self.run(s)
+
+    def prepare(self, s) -> None:
+        # The compiled function takes `run`'s place on the instance; it checks that it
+        # is called with the context it was bound to, and comes back to `run` if not.
+        self.run = compile_network(self, s if type(s) is ScanContext else None, bound_to=s, rebind=self._rebind)
 
     def _rebind(self, s) -> None:
         del self.run
