@@ -60,8 +60,10 @@ tags:
   - {name: Stop_Write_Fault, address: '%M11.0', type: Bool, access: read, screen: [root, program], description: 'Stop trigger: a speed or run write to the running drive failed (network 5); the next start clears it'}
   - {name: Stop_Comm, address: '%M51.5', type: Bool, access: read, screen: program, description: 'Stop trigger: communication lost while running (network 15, inferred)'}
   - {name: Run_Pulse, address: '%M51.7', type: Bool, access: read, screen: program, description: 'Network 22''s 500 ms run pulse holds the start (ends early if a stop comes)'}
-  - {name: Stop_Reason, address: '%MW52', type: Int, access: read, min: 0, max: 6, screen: program, description: 'Last stop: 0 none, 1 count limit, 2 temperature, 3 stop button, 4 thermocouple fault, 5 comm
-      loss, 6 write failed'}
+  - {name: Stop_Drive, address: '%M11.1', type: Bool, access: read, screen: [root, program], description: 'Stop trigger: the drive stopped by itself while the program ran (network 30, inferred); the next start clears it'}
+  - {name: Drive_Stop_Cause, address: '%MW116', type: Int, access: read, min: 0, max: 3, screen: [root, program], description: 'Why network 30 raised Stop_Drive: 0 none, 1 the drive reads back stopped, 2 not in bus mode, 3 no output frequency'}
+  - {name: Stop_Reason, address: '%MW52', type: Int, access: read, min: 0, max: 7, screen: program, description: 'Last stop: 0 none, 1 count limit, 2 temperature, 3 stop button, 4 thermocouple fault, 5 comm
+      loss, 6 write failed, 7 the drive stopped by itself'}
   - {name: Stop_Count, address: '%MW54', type: Int, access: read, min: 0, max: 32767, screen: program, description: Stops since start-up}
   - {name: Speed_Wanted_kmh, address: '%MD56', type: Real, access: read, unit: km/h, screen: program, description: Wanted tangential drum speed (network 23)}
   - {name: Drum_Hz_Wanted, address: '%MD60', type: Real, access: read, unit: Hz, screen: program, description: Wanted rotational frequency of the drum (network 23)}

@@ -19,6 +19,8 @@ from drive_sim.motor import MotorRating
 from rig.profile import PRESET_ROLES, BitsCommand, RegisterField, Profile, Role
 
 ILLEGAL_ADDRESS = 2
+TRIP_CODE = 0x00FF
+"""The fault code of a scripted trip (`Drive.stop_by_itself("trip")`): the emulator's own, not the manual's."""
 
 
 class ModbusError(Exception):
@@ -152,6 +154,21 @@ class Drive:
 
     def reset_fault(self) -> None:
         self.fault_code = 0
+
+    def stop_by_itself(self, how: str) -> None:
+        """Stop without the bus master's word, on the decel ramp: ``trip`` (a fault, latched as the
+        watchdog's is, code `TRIP_CODE`), ``local`` (switched to local control at the front) or
+        ``stop`` (a stop from elsewhere: the run command is lost)."""
+        if how == "trip":
+            self.running = False
+            self.fault_code = TRIP_CODE
+        elif how == "local":
+            self._apply(Role.mode, self.profile.modes.local)
+        elif how == "stop":
+            self.running = False
+            self.control_word = 0
+        else:
+            raise ValueError(f"the drive cannot stop by {how!r} (expected trip, local or stop)")
 
     # --- quantities by role ----------------------------------------------------
 

@@ -17,6 +17,21 @@ alarms:
     class: fault
     text: "Skrivfel: frekvensomriktaren tog inte emot ett kommando under körning; den har stoppats"
     text_en: "Write fault: the running drive did not take a command; it has been stopped"
+  - id: drive_stopped
+    when: Drive_Stop_Cause == 1
+    class: fault
+    text: "Omriktaren stannade av sig själv: den rapporterar stopp (utlöst eller stoppad från annat håll); programmet har stoppats"
+    text_en: "The drive stopped by itself: it reports stopped (tripped, or stopped from elsewhere); the program has been stopped"
+  - id: drive_local
+    when: Drive_Stop_Cause == 2
+    class: fault
+    text: "Omriktaren lämnade bussläget (lokal styrning) under körning; programmet har stoppats"
+    text_en: "The drive left bus mode (local control) while running; the program has been stopped"
+  - id: drive_no_output
+    when: Drive_Stop_Cause == 3
+    class: fault
+    text: "Omriktaren ger ingen utfrekvens fast den ska köra; programmet har stoppats"
+    text_en: "The drive gives no output frequency while it should run; the program has been stopped"
   - id: temperature_stop
     when: Stop_Temperature == true
     class: fault

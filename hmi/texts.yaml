@@ -151,6 +151,12 @@ lists:
     4: {sv: Termoelementfel, en: Thermocouple fault}
     5: {sv: Kommunikationen bröts, en: Communication lost}
     6: {sv: Skrivning till omriktaren misslyckades, en: A write to the drive failed}
+    7: {sv: Omriktaren stannade av sig själv, en: The drive stopped by itself}
+  Drive_Stop_Cause:
+    0: {sv: Inget, en: None}
+    1: {sv: "Rapporterar stopp (utlöst eller stoppad från annat håll)", en: "Reports stopped (tripped, or stopped from elsewhere)"}
+    2: {sv: "Lämnade bussläget (lokal styrning)", en: "Left bus mode (local control)"}
+    3: {sv: Ingen utfrekvens, en: No output frequency}
   Drive_Mode:
     0: {sv: Okänt, en: Unknown}
     1: {sv: "Manuell (ratten)", en: "Manual (knob)"}

@@ -149,7 +149,8 @@ def format_summary(summary: dict) -> str:
         lines.append(f"{s['step']:>4} {s['cycle']:>4} {s['speed_kmh_wanted']:>12.3f} {s['speed_kmh_reached']:>13.3f} "
                      f"{s['error_kmh']:>+8.3f} {s['rotations']:>10}")
     lines.append("")
-    lines.append("stops: " + (", ".join(f"{x['reason']} at {x['t_s']:.1f} s ({x['rotations']} rot)"
+    lines.append("stops: " + (", ".join(f"{x['reason']}{f' ({c})' if (c := x.get('cause')) else ''} "
+                                        f"at {x['t_s']:.1f} s ({x['rotations']} rot)"
                                         for x in summary["stops"]) or "none"))
     cpu = summary["cpu"]
     if cpu["stopped_at_s"] is not None:

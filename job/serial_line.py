@@ -9,6 +9,9 @@ on the in-process link (virtual time) or from the pty server (real time):
   still stops it, and its watchdog stays fed) but never answers, like a drive
   whose transmitter has failed.
 - ``restore cable`` / ``restore drive`` end them.
+- ``drive trip`` / ``drive local`` / ``drive stop``: the drive stops by itself while the
+  PLC believes it runs: it trips (a fault, latched until reset), it is switched to local
+  control at its front, or a stop comes from elsewhere (its run command is lost).
 
 `lock` (real time) is held while the slave works, because the CPU's I/O also
 advances the drive from another thread.
@@ -47,8 +50,11 @@ class SerialLine:
         return reply
 
     def apply(self, verb: str, target: str) -> None:
-        """A scripted action: ``cut cable``, ``silence drive``, ``restore cable|drive``."""
-        if verb == "cut":
+        """A scripted action: ``cut cable``, ``silence drive``, ``restore cable|drive``, ``drive trip|local|stop``."""
+        if verb == "drive":
+            with self.lock:
+                self.slave.drive.stop_by_itself(target)
+        elif verb == "cut":
             self.cut = True
         elif verb == "silence":
             self.drive_silent = True

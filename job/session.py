@@ -29,6 +29,7 @@ from networks.actions import Action, ActionRunner, parse_at
 from networks.drive_map import STOP, DriveMap
 from networks.n03_05_send_logic import STATUS_DRIVE_FAULTED, WRITING
 from networks.n17_stop_request import REASONS
+from networks.n30_drive_supervision import CAUSES
 from networks.program import build_program, tags_path
 from networks.program_file import TestProgram, load_program
 from plc.clock import RealClock, VirtualClock
@@ -183,9 +184,12 @@ class Observer:
         if n != self._stop_count:
             self._stop_count = n
             reason = REASONS.get(cpu.read("Stop_Reason"), "unknown")
-            self.stops.append({"reason": reason, "t_s": round(now_s, 3),
-                               "rotations": cpu.read("Rotations_Since_Reset")})
-            session.progress(f"stop: {reason} at {now_s:.1f} s")
+            stop = {"reason": reason, "t_s": round(now_s, 3), "rotations": cpu.read("Rotations_Since_Reset")}
+            cause = CAUSES.get(cpu.read("Drive_Stop_Cause")) if cpu.read("Stop_Drive") else None
+            if cause is not None:
+                stop["cause"] = cause
+            self.stops.append(stop)
+            session.progress(f"stop: {reason}{f' ({cause})' if cause else ''} at {now_s:.1f} s")
         refused = cpu.read("Start_Refused")
         if refused and not self._refused:
             if cpu.read("Drive_Fault"):

@@ -13,6 +13,9 @@ per action, ``WHEN:WHAT``::
     --at "n=120:silence drive for 3s"    the drive hears requests and acts on them but never answers
     --at "t=80s:cut cable for 2s"        nothing passes either way (the drive's watchdog trips)
     --at "t=90s:restore cable"           (``restore drive`` ends a silence)
+    --at "t=95s:drive trip"              the drive stops by itself: trips (a fault), ``drive local``
+                                         (switched to local at its front) or ``drive stop`` (a stop
+                                         from elsewhere: its run command is lost)
 
 ``for DURATION`` (thermocouple, break, silence, cut) restores by itself. From
 a YAML file (``--actions FILE``), one mapping per action::
@@ -26,6 +29,7 @@ a YAML file (``--actions FILE``), one mapping per action::
       - {at: 70s, silence: drive, for: 3s}
       - {at: 80s, cut: cable}
       - {at: 82s, restore: cable}
+      - {at: 90s, drive: trip}
 
 Button names may drop the ``_Button`` suffix (``press Start``). Every action
 is checked against the tag table before the run starts, and a bad one is an
@@ -53,13 +57,15 @@ WIRE_BREAK = 32767
 TC_RAW_RANGE = (-32768, 32766)
 """A thermocouple reading the module can report as a value, in 0.1 °C (32767 is the wire break)."""
 
-VERBS = ("press", "set", "thermocouple", "break", "restore", "silence", "cut")
+VERBS = ("press", "set", "thermocouple", "break", "restore", "silence", "cut", "drive")
+DRIVE_STOPS = ("trip", "local", "stop")
+"""How the emulated drive can be made to stop by itself (`drive ...`)."""
 RESTORABLE = (*THERMOCOUPLES, "drive", "cable")
 _FIXED_TARGET = {"silence": "drive", "cut": "cable"}
 _TIMED = ("thermocouple", "break", "silence", "cut")
 EXPECTED = ("'t=<time>:<what>' or 'n=<count>:<what>', <what> one of: press <Button>, set <Tag>=<value>, "
             "thermocouple TC1..TC4=<°C>, break TC1..TC4, restore TC1..TC4|drive|cable, silence drive, cut cable "
-            "(the last four may end in 'for <time>')")
+            "(the last four may end in 'for <time>'), drive trip|local|stop")
 
 
 class ActionError(ConfigError):
@@ -188,6 +194,8 @@ def make_action(verb: str, target: str, value: Any, at_ns: int | None, at_count:
         raise ValueError(f"cannot restore {target!r} (expected one of {', '.join(RESTORABLE)})")
     elif verb in _FIXED_TARGET and target != _FIXED_TARGET[verb]:
         raise ValueError(f"'{verb}' takes '{_FIXED_TARGET[verb]}', not {target!r}")
+    elif verb == "drive" and target not in DRIVE_STOPS:
+        raise ValueError(f"'drive' takes one of {', '.join(DRIVE_STOPS)}, not {target!r}")
     return Action(verb, target, value, at_ns, at_count, for_ns)
 
 
@@ -231,6 +239,7 @@ class _Entry(BaseModel):
     restore: str | None = None
     silence: str | None = None
     cut: str | None = None
+    drive: str | None = None
     for_: str | float | None = Field(default=None, alias="for")
 
     @model_validator(mode="after")
@@ -246,7 +255,7 @@ class _Entry(BaseModel):
 
     def verbs(self) -> list[tuple[str, Any]]:
         given = {"press": self.press, "set": self.set, "thermocouple": self.thermocouple, "break": self.break_,
-                 "restore": self.restore, "silence": self.silence, "cut": self.cut}
+                 "restore": self.restore, "silence": self.silence, "cut": self.cut, "drive": self.drive}
         return [(k, v) for k, v in given.items() if v is not None]
 
 
@@ -296,9 +305,9 @@ class ActionRunner:
 
     def _check(self, a: Action) -> Action:
         """`a` with its value as the tag stores it; ActionError if this bench cannot carry it out."""
-        if self.line is None and (a.verb in _FIXED_TARGET or a.target in _FIXED_TARGET.values()):
+        if self.line is None and (a.verb in (*_FIXED_TARGET, "drive") or a.target in _FIXED_TARGET.values()):
             raise ActionError(f"action '{a}': needs the emulated drive; with a real drive on --port "
-                              "cut the cable or silence the drive by hand")
+                              "cut the cable, silence or stop the drive by hand")
         if self.thermocouples is None and a.target in THERMOCOUPLES:
             raise ActionError(f"action '{a}': this bench has no thermocouple inputs to fake")
         if a.verb not in ("press", "set"):

@@ -2,7 +2,8 @@
 
 Once at least one stop trigger is active (count limit N21, temperature N26, the
 HMI stop button, the inferred thermocouple-fault N27 and comm-loss N15
-triggers, and a speed or run write that failed while the drive ran, N5), drop
+triggers, a speed or run write that failed while the drive ran, N5, and a drive
+that stopped by itself, the inferred N30), drop
 the active bit and the motor-fan bit. Each trigger's rising edge asks network
 16 for a stop write and records why (Stop_Reason), and cancels a start or a
 step's speed not yet loaded, so no run goes out after the stop.
@@ -18,9 +19,10 @@ TRIGGERS = (  # tag, Stop_Reason code
     ("Stop_TC_Fault", 4),
     ("Stop_Comm", 5),
     ("Stop_Write_Fault", 6),
+    ("Stop_Drive", 7),
 )
 REASONS = {1: "count limit", 2: "temperature", 3: "stop button", 4: "thermocouple fault", 5: "comm loss",
-           6: "write failed"}
+           6: "write failed", 7: "drive stopped by itself"}
 
 
 class StopRequest(LadderNetwork):

@@ -1,7 +1,7 @@
-"""The Cam Drum program: networks 1-29 in order, and the start-up block that loads a test program.
+"""The Cam Drum program: networks 1-30 in order, and the start-up block that loads a test program.
 
 `build_program(drive, port, test_program)` builds the `Program` the CPU runs: the
-29 networks are ladder rungs (`plc.ladder`); the start-up block stays Python, a
+thesis's 29 networks and the inferred drive supervision (30) are ladder rungs (`plc.ladder`); the start-up block stays Python, a
 loop over the step table as an SCL block would be.
 The drive's register map (`DriveMap`, from the profile) supplies the constants
 the networks send; the port carries the Modbus traffic (a `plc.modbus.Port` on
@@ -34,6 +34,7 @@ from networks.n26_temperature_interlock import TemperatureInterlock
 from networks.n27_thermocouple_faults import ThermocoupleFaults
 from networks.n28_cooling_control import CoolingControl
 from networks.n29_cooling_relays import CoolingRelays
+from networks.n30_drive_supervision import DriveSupervision
 from networks.program_file import MAX_STEPS, TestProgram, preset_number
 
 
@@ -109,8 +110,9 @@ def build_program(drive: DriveMap, port: Port, test_program: TestProgram) -> Pro
         ThermocoupleFaults(),
         CoolingControl(),
         CoolingRelays(),
+        DriveSupervision(drive),
     ]
-    assert [n.number for n in networks] == list(range(1, 30))
+    assert [n.number for n in networks] == list(range(1, 31))
     return Program(networks, startup=startup_block(test_program, drive))
 
 

@@ -1,4 +1,4 @@
-"""The program's shape: 29 networks, the inferred ones marked, the tag table, the test programs."""
+"""The program's shape: the thesis's 29 networks and the inferred 30th, the inferred ones marked, the tag table, the test programs."""
 from __future__ import annotations
 
 import importlib
@@ -19,12 +19,12 @@ def built():
     return build_program(DriveMap.from_profile(load_profile("nfo-sinus")), Port(), load_program("demo"))
 
 
-def test_networks_1_to_29_in_order(built):
-    assert [n.number for n in built.networks] == list(range(1, 30))
+def test_networks_1_to_30_in_order(built):
+    assert [n.number for n in built.networks] == list(range(1, 31))
     assert all(n.title for n in built.networks)
 
 
-@pytest.mark.parametrize("number", [15, 20, 27])
+@pytest.mark.parametrize("number", [15, 20, 27, 30])
 def test_inferred_networks_say_so(built, number):
     net = built.networks[number - 1]
     doc = importlib.import_module(type(net).__module__).__doc__
