@@ -104,3 +104,16 @@ def test_no_false_alarm_through_ramps_and_steps_and_an_alarm_within_the_bound_on
         assert "drive stopped by itself" not in reasons, s.observer.stops
     elif all(x["t_s"] < at_s for x in s.observer.stops if x["reason"] != "drive stopped by itself"):
         assert caught is not None and (caught - at_s) * 1000 <= bound_ms(cycle_ms), (caught, at_s, s.observer.stops)
+
+
+def test_the_drive_stop_actions_parse_from_the_command_line_and_yaml_and_refuse_a_real_drive(tmp_path, tags):
+    from networks.actions import ActionError, ActionRunner, load_actions
+
+    assert str(parse_at("t=5s:drive local", tags)) == "drive local"
+    f = tmp_path / "a.yaml"
+    f.write_text("actions:\n  - {at: 5s, drive: trip}\n")
+    assert [(a.verb, a.target, a.at_ns) for a in load_actions(f, tags)] == [("drive", "trip", 5_000_000_000)]
+    with pytest.raises(ActionError, match="'drive' takes one of trip, local, stop"):
+        parse_at("t=5s:drive explode", tags)
+    with pytest.raises(ActionError, match="needs the emulated drive"):
+        ActionRunner(type("CPU", (), {"tags": tags})(), [parse_at("t=5s:drive stop", tags)], line=None)
