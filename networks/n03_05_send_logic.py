@@ -7,8 +7,8 @@ waits until the read step in progress has finished (Bus_Owner back to 0), then:
   (a loaded write is held back if a stop has been asked for since: the stop goes first);
 - N4 on DONE clears the request and acknowledges what was written (a fault reset
   clears the drive-fault light);
-- N5 on ERROR clears the request too; a stop lost on the line is asked for again (one
-  the drive refuses with an exception reply is not: asking again cannot help), a failed
+- N5 on ERROR clears the request too; a failed stop is asked for again (unless the drive
+  refused it as not in bus mode: switched to local, it refuses it for ever), a failed
   start drops the active bit and the motor-fan bit so nothing stays "running"
   that the drive refused, and a refusal as faulted (exception 04, STATUS
   16#8384) lights the drive-fault light. A speed or run write that fails while
@@ -18,8 +18,8 @@ waits until the read step in progress has finished (Bus_Owner back to 0), then:
 """
 from __future__ import annotations
 
-from plc.ladder import CMP, IN_RANGE, NC, NO, R, S, Calc, Coil, Const, LadderNetwork, MOVE, Parallel, Rung
-from plc.modbus_status import EXC_ILLEGAL_FUNCTION, EXC_OTHER, s7_hex
+from plc.ladder import CMP, NC, NO, R, S, Calc, Coil, Const, LadderNetwork, MOVE, Parallel, Rung
+from plc.modbus_status import EXC_OTHER, s7_hex, status_of_exception
 
 from networks.drive_map import FAULT_RESET, INIT, MANUAL, PRESET_BASE, RUN, SPEED, STOP, DriveMap
 
@@ -90,16 +90,17 @@ class WriteDone(LadderNetwork):
 
 
 class WriteFailed(LadderNetwork):
-    def __init__(self) -> None:
+    def __init__(self, not_in_bus: int = status_of_exception(1)) -> None:
+        """`not_in_bus`: the STATUS of the drive's refusal outside bus mode (exception 01 for the shipped profiles)."""
         super().__init__(5, "Send: write failed", [
             Rung(CMP("Bus_Owner", "==", Const(WRITING, "WRITING")), NO("MB_ERROR"), Coil("#failed"),
                  Parallel(R("Write_Request"), MOVE(IN=Const(IDLE, "IDLE"), OUT1="Bus_Owner"),
                           MOVE(IN="Write_Kind", OUT1="#kind"))),
             Rung(NO("#failed"), CMP("#kind", "==", kind("STOP")), Coil("#stop_failed"),
-                 IN_RANGE(Const(EXC_ILLEGAL_FUNCTION, s7_hex(EXC_ILLEGAL_FUNCTION)), "MB_STATUS",
-                          Const(EXC_OTHER, s7_hex(EXC_OTHER))), Coil("#stop_refused"), R("Run_Commanded"),
-                 comment="a stop the drive refuses (an exception reply: local control, say) is not asked again, "
-                         "and the drive no longer runs on the program's command"),
+                 CMP("MB_STATUS", "==", Const(not_in_bus, s7_hex(not_in_bus))), Coil("#stop_refused"),
+                 R("Run_Commanded"),
+                 comment="a stop refused because the drive is not in bus mode (switched to local) is not asked "
+                         "again, and the drive no longer runs on the program's command"),
             Rung(NO("#stop_failed"), NC("#stop_refused"), S("Req_Stop"), comment="a stop lost on the line is asked again"),
             Rung(NO("#failed"), Parallel(CMP("#kind", "==", kind("SPEED")), CMP("#kind", "==", kind("RUN"))),
                  Parallel(R("Program_Active"), R("Motor_Fan"), R("Req_Run"),

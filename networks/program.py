@@ -12,6 +12,7 @@ from __future__ import annotations
 from importlib import resources
 
 from plc.modbus import Port
+from plc.modbus_status import status_of_exception
 from plc.program import Network, Program
 
 from networks.drive_map import DriveMap
@@ -93,7 +94,7 @@ def build_program(drive: DriveMap, port: Port, test_program: TestProgram) -> Pro
     networks: list[Network] = [
         CommLoad(port),
         ModbusMaster(port, drive.slave_id),
-        SendWrite(), WriteDone(drive), WriteFailed(),
+        SendWrite(), WriteDone(drive), WriteFailed(status_of_exception(drive.profile.exceptions.not_in_bus_mode)),
         *receive_cycle(drive),
         CommSupervision(),
         WriteCommands(drive),

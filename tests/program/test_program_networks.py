@@ -488,11 +488,12 @@ def test_n05_a_refused_start_drops_the_active_and_motor_fan_bits(tags, kind):
     assert not b["Drive_Fault"]                     # 01 is no drive fault
 
 
-@pytest.mark.parametrize("status, again", [(0x80C8, True), (0x8380, True), (0x8381, False), (0x8382, False),
-                                           (0x8383, False), (0x8384, False)])
-def test_n05_a_stop_lost_on_the_line_is_asked_again_one_the_drive_refuses_is_not(tags, status, again):
-    """Issue 23: a drive switched to local refuses every write but the mode (exception 01): asking the stop
-    again would hold the bus for ever and count as comm errors; the drive no longer runs on our command."""
+@pytest.mark.parametrize("status, again", [(0x80C8, True), (0x8380, True), (0x8381, False), (0x8382, True),
+                                           (0x8383, True), (0x8384, True)])
+def test_n05_a_failed_stop_is_asked_again_unless_the_drive_is_not_in_bus_mode(tags, status, again):
+    """Issue 23: a drive switched to local refuses every write but the mode (exception 01 in the NFO profile):
+    asking the stop again would hold the bus for ever and count as comm errors; the drive no longer runs
+    on our command."""
     b = Bench(tags, WriteFailed())
     b.scan(Bus_Owner=2, MB_ERROR=True, MB_STATUS=status, Write_Kind=STOP, Write_Request=True, Run_Commanded=True,
            Req_Stop=False)
