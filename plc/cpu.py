@@ -101,8 +101,11 @@ class CPU:
         self._started = True
         for net in self.program.networks + self.program.time_error:
             prepare = getattr(net, "prepare", None)     # a Program takes any object with run(s)
-            if prepare is not None:
-                prepare(self.ctx)
+            try:
+                if prepare is not None:
+                    prepare(self.ctx)
+            except Exception as exc:                    # a network that cannot be built: no RUN
+                self._fail(exc, net)
         t = self.clock.now_ns()
         self._t0 = self._deadline = t
         self._clock_step = None

@@ -16,6 +16,7 @@ from hypothesis import given, settings, strategies as st
 from plc.clock import VirtualClock
 from plc.cpu import CPU
 from plc.io import MemoryIO
+from plc.errors import ProgramError
 from plc.ladder import (
     ADD, CMP, CTD, CTU, CTUD, DIV, F_TRIG, IN_RANGE, LIMIT, MAX, MIN, MOVE, MUL, N, NC, NCoil, NO, NORM_X, NOT,
     OUT_RANGE, P, PCoil, R, R_TRIG, S, SCALE_X, SUB, TOF, TON, TONR, TP, Coil, Const, Indexed, LadderError,
@@ -196,7 +197,8 @@ def test_boxes_with_an_input_of_their_own_run_every_scan_and_enabled_boxes_only_
     (lambda: LadderNetwork(3, "n", [NO("X0")]), "is not a Rung"),
 ])
 def test_a_declaration_that_cannot_run_says_where(build, message):
-    with pytest.raises(LadderError, match=re.escape(message)):
+    """Refused when it is declared, or when STARTUP compiles it (the CPU then stays in STOP)."""
+    with pytest.raises((LadderError, ProgramError), match=re.escape(message)):
         net = build()
         cpu = CPU(Program([net]), table(), MemoryIO(), VirtualClock(10_000_000))
         cpu.startup()

@@ -213,13 +213,14 @@ def test_n23_a_step_without_a_preset_wants_no_speed_even_after_one_with(tags):
 
 
 def test_an_unknown_maths_type_is_refused_naming_the_types_there_are():
+    from plc.errors import ProgramError
     from plc.ladder import ADD, LadderError
 
     net = LadderNetwork(1, "n", [Rung(ADD(type_name="Long", IN1=1, IN2=2, OUT="#x"))])
     cpu = CPU(Program([net]), table(), MemoryIO(), VirtualClock(10_000_000))
-    cpu.startup()
-    with pytest.raises(LadderError, match=r"maths type 'Long'; expected one of .*\bInt\b.*\bUDInt\b"):
-        net.run(cpu.ctx)
+    with pytest.raises(ProgramError, match=r"maths type 'Long'; expected one of .*\bInt\b.*\bUDInt\b") as err:
+        cpu.startup()                   # the rungs are compiled at STARTUP: the CPU does not go to RUN
+    assert isinstance(err.value.__cause__, LadderError) and cpu.mode == "STOP"
 
 
 @pytest.mark.parametrize("raw", [-2701, 13721, 32767])
