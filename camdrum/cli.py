@@ -67,6 +67,15 @@ def _bench_list() -> str:
     return "\n".join(lines)
 
 
+def drive_bench(argv: list[str]) -> int:
+    """`camdrum bench drive`: the emulated drive's line figures, with the program's supervision_detect_ms
+    (job.supervision_bench), which needs the program and so cannot live in drive_sim."""
+    from drive_sim.bench import main as drive_main
+    from job.supervision_bench import measure as supervision_figures
+
+    return drive_main(argv, extra=supervision_figures)
+
+
 def bench(argv: list[str]) -> int:
     """`camdrum bench` lists every benchmark (exit 0); `camdrum bench NAME ...` runs one; an unknown one is exit 2."""
     if not argv or argv[0] in ("-h", "--help"):

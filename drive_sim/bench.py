@@ -12,7 +12,8 @@ Behind a USB adapter (issue 23). The same emulator (length framing, the default)
 behind `drive_sim.usb_relay.ChunkingRelay`, which delivers both directions in
 random chunks of 1-8 bytes with a pause before each chunk: 1-16 ms for
 `chunked_good_ratio` (goal >= 0.99), then per pause bucket (1-4, 4-8, 8-16 ms),
-and once with `--framing strict` for contrast. The master writes each request at
+and once with `--framing strict` for contrast. `camdrum bench drive` adds the program's
+`supervision_detect_ms` (job.supervision_bench: a drive that stops by itself, to the alarm). The master writes each request at
 once, as mbpoll does (the relay cuts it up), waits up to 1 s (0.3 s against strict
 framing) for the reply's full length, keeps t3.5, and sends the next; a reply is
 good when it is whole, its CRC is right and it is no exception. The requests
@@ -42,6 +43,7 @@ import sys
 import time
 import tty
 from pathlib import Path
+from typing import Callable
 
 from rig.profile import Role, load_profile
 from drive_sim.rtu import read_request, write_multiple_request, write_single_request
@@ -214,7 +216,9 @@ def _chunked_transact(fd: int, request: bytes, timeout_ns: int, clock) -> bool:
     return len(got) == n and crc_ok(got) and got[1] == request[1]
 
 
-def main(argv: list[str]) -> int:
+def main(argv: list[str], extra: Callable[[], dict] | None = None) -> int:
+    """`extra()`'s figures (the program's, from a layer above: `camdrum bench drive` adds
+    supervision_detect_ms) are merged into the drive's."""
     ap = argparse.ArgumentParser(prog="camdrum bench drive", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--json", action="store_true", help="print one JSON object")
@@ -234,5 +238,6 @@ def main(argv: list[str]) -> int:
     for suffix, pause_ms in CHUNK_PAUSES_MS.items():
         out.update(_chunked_case(suffix, pause_ms, args.seconds))
     out.update(_chunked_case("", CHUNK_PAUSES_MS[""], args.seconds, framing="strict"))
+    out.update(extra() if extra else {})
     print_figures(out, args.json)
     return 0

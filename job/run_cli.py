@@ -125,10 +125,10 @@ def format_ending(summary: dict) -> str:
     """What ended the run, when it was not the program's completion ("" then)."""
     ended_by, at = summary.get("ended_by"), summary["plc_time_s"]
     if ended_by == "timeout":
-        limit = summary.get("time_limit") or {"by": "--timeout"}
+        limit = summary.get("time_limit") or {"by": "--timeout", "s": at}   # (then the drive is stopped)
         if limit["by"] == "--timeout":
-            return f" — ended by --timeout after {at:g} s"
-        return f" — ended by the time allowed after {at:g} s (estimated from the program; --timeout sets it)"
+            return f" — ended by --timeout after {limit['s']:g} s"
+        return f" — ended by the time allowed, {limit['s']:g} s (estimated from the program; --timeout sets it)"
     if ended_by == "cpu_stop":
         return f" — ended by the CPU in STOP at {summary['cpu']['stopped_at_s']:.1f} s"
     if ended_by == "interrupted":
