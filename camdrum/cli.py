@@ -25,7 +25,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
 
 BENCHES: dict[str, tuple[str, str]] = {
     "runtime": ("camdrum.cli:runtime_bench", "how fast the scan is, traced and untraced, how steady in real time; the trace's size"),
-    "drive": ("drive_sim.bench:main", "the emulated drive's transactions per second over a pty pair against the wire limit"),
+    "drive": ("camdrum.cli:drive_bench", "the emulated drive over a pty pair and behind a USB-like relay; how fast a drive that stops by itself is noticed"),
     "program": ("job.bench:main", "how fast the bench program runs in virtual time (scans/s, 10k rotations)"),
     "plant": ("drive_sim.plant.bench:main", "the plant kernel's integrator speed (point and area tires)"),
     "discovery": ("discovery.bench:main", "discovery's hidden-effect suite and the independent suite: correct or not"),
