@@ -4,15 +4,13 @@ from __future__ import annotations
 
 import json
 import os
-import select
 import subprocess
 import sys
-import threading
 from pathlib import Path
 
 import pytest
 
-from drive_sim.pty import open_pty_pair
+from tests.pty_cable import Cable
 from job.probe import main as probe
 from rig.profile import PROFILES_DIR, load_profile
 
@@ -119,29 +117,6 @@ def test_usage_and_connection_errors_are_one_line_and_exit_2(port, says):
     assert done.stderr.startswith(says) and done.stderr.count("\n") == 1, done.stderr
 
 
-class Cable:
-    """Two pty pairs relayed back to back: one path for modbus-tk's slave, one for the probe."""
-
-    def __init__(self) -> None:
-        self.a, self.b = open_pty_pair(), open_pty_pair()
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._relay, daemon=True)
-        self._thread.start()
-
-    def _relay(self) -> None:
-        ends = {self.a.fd: self.b.fd, self.b.fd: self.a.fd}
-        while not self._stop.is_set():
-            for src in select.select(list(ends), [], [], 0.05)[0]:
-                try:
-                    os.write(ends[src], os.read(src, 512))
-                except (BlockingIOError, InterruptedError, OSError):
-                    pass
-
-    def close(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=2)
-        self.a.close()
-        self.b.close()
 
 
 @pytest.fixture

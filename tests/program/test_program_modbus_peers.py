@@ -8,15 +8,12 @@ STATUS words are the manual's literal values.
 """
 from __future__ import annotations
 
-import os
-import select
-import threading
 import time
 
 import pytest
 
 from rig.profile import Role, load_profile
-from drive_sim.pty import open_pty_pair
+from tests.pty_cable import Cable
 from plc.modbus import Modbus_Comm_Load, Modbus_Master, Port
 from plc.modbus_link import SerialLink
 
@@ -32,29 +29,6 @@ def reg(role: str) -> int:
     return NFO.base_address(NFO.field(Role(role)))
 
 
-class Cable:
-    """Two pty pairs relayed back to back: one path for modbus-tk's server, one for our master."""
-
-    def __init__(self) -> None:
-        self.a, self.b = open_pty_pair(), open_pty_pair()
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._relay, daemon=True)
-        self._thread.start()
-
-    def _relay(self) -> None:
-        ends = {self.a.fd: self.b.fd, self.b.fd: self.a.fd}
-        while not self._stop.is_set():
-            for src in select.select(list(ends), [], [], 0.05)[0]:
-                try:
-                    os.write(ends[src], os.read(src, 512))
-                except (BlockingIOError, InterruptedError):
-                    pass
-
-    def close(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=2)
-        self.a.close()
-        self.b.close()
 
 
 @pytest.fixture
