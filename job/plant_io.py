@@ -72,11 +72,8 @@ class PlantIO:
         self.relays = Relays(air_valve=bool(b & 1), fan_outlet=bool(b & 2), motor_fan=bool(b & 4))
 
     def read_inputs(self, i: bytearray, now_ns: int) -> None:
-        if self.lock is None:
+        with self.lock or contextlib.nullcontext():
             self.state = self.drive_plant.advance_to(max(now_ns, self.drive_plant.t_ns), self.relays)
-        else:
-            with self.lock:
-                self.state = self.drive_plant.advance_to(max(now_ns, self.drive_plant.t_ns), self.relays)
         if self.rotations is None:
             self._input.count_to(math.floor(self.state.drum_revolutions))
         else:
