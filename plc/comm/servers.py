@@ -34,7 +34,9 @@ from plc.comm.image import ImageReader, ImageWriter, Layout
 from plc.errors import PLCError
 from plc.tags import Tag, TagTable
 
-START_TIMEOUT_S = 60.0
+START_TIMEOUT_S = 300.0
+"""How long a door process that is still alive may take to come up. Bringing up the OPC UA address space costs
+seconds of CPU, many more on a loaded machine: a live process is waited for, a dead one is reported at once."""
 WRITE_TIMEOUT_S = 5.0
 
 
@@ -83,8 +85,22 @@ class CommServers:
     def start(self, timeout_s: float = START_TIMEOUT_S) -> "CommServers":
         if self.s7 is None and self.opcua is None:
             raise CommError("no door asked for: give an S7 or an OPC UA address")
+        # Port 0 is a free port chosen here and bound in the child: another process may take it in between,
+        # so a door that cannot listen on a port of our choosing is tried again on fresh ones.
+        chosen = (self.s7 is not None and not self.s7[1]) or (self.opcua is not None and not self.opcua[1])
+        attempts = 3 if chosen else 1
+        for attempt in range(1, attempts + 1):
+            try:
+                return self._start_once(timeout_s)
+            except CommError as exc:
+                if attempt == attempts or "cannot listen" not in str(exc):
+                    raise
+        return self
+
+    def _start_once(self, timeout_s: float) -> "CommServers":
         s7 = self.s7 and (self.s7[0], self.s7[1] or _free_port(self.s7[0]))
         ua = self.opcua and (self.opcua[0], self.opcua[1] or _free_port(self.opcua[0]))
+        self._stopping.clear()
         self._writer = ImageWriter(self.cpu)
         self.cpu.cycle_end_hooks.append(self._writer.publish)
         tags = self.cpu.tags
@@ -95,10 +111,7 @@ class CommServers:
         self._proc = ctx.Process(target=child_main, args=(spec, child), name="camdrum-comm", daemon=True)
         self._proc.start()
         child.close()
-        try:
-            reply = self._conn.recv() if self._conn.poll(timeout_s) else ("failed", "did not start in time")
-        except EOFError:
-            reply = ("failed", "the communication process ended while starting")
+        reply = self._await_ready(timeout_s)
         if reply[0] != "ready":
             self.stop()
             raise CommError(f"communication: {reply[1]}")
@@ -106,6 +119,18 @@ class CommServers:
         self._bridge = threading.Thread(target=self._serve_bridge, name="comm-bridge", daemon=True)
         self._bridge.start()
         return self
+
+    def _await_ready(self, timeout_s: float) -> tuple:
+        deadline = time.monotonic() + timeout_s
+        try:
+            while not self._conn.poll(0.5):
+                if not self._proc.is_alive():
+                    return ("failed", f"the communication process ended while starting (exit {self._proc.exitcode})")
+                if time.monotonic() > deadline:
+                    return ("failed", f"did not start within {timeout_s:g} s")
+            return self._conn.recv()
+        except EOFError:
+            return ("failed", "the communication process ended while starting")
 
     def stop(self) -> None:
         self._stopping.set()

@@ -71,6 +71,7 @@ def _start_once(folder: Path, state: Path) -> dict:
                            "--s7", "127.0.0.1:0", "--opcua", "127.0.0.1:0", "--comm-state", str(state),
                            "--timeout", "1", "-q", "--trace", "t.jsonl", "--json", "s.json"],
                           cwd=folder, env=env, capture_output=True, text=True, timeout=300)
+    assert (folder / "s.json").exists(), f"start in {folder.name} wrote no summary (exit {proc.returncode}): {proc.stderr}"
     summary = json.loads((folder / "s.json").read_text())
     scans = [r for r in map(json.loads, (folder / "t.jsonl").read_text().splitlines()) if r.get("kind") == "scan"]
     return {"exit": proc.returncode, "stderr": proc.stderr, "cpu": summary["cpu"], "ended_by": summary["ended_by"],
