@@ -18,11 +18,17 @@ from networks.program_file import TestProgram
 
 TIMING = Timing(cycle_ms=20.0)
 SHORT = TestProgram(name="short", steps=[{"speed_kmh": 12.0, "rotations": 20}])
-"""One slow step: the suspension plant builds the tables of few speeds."""
+"""One slow step."""
 
 
 def bench(plant: str = "standin", trace: bool = True) -> Harness:
-    return Harness.build("demo" if plant == "standin" else SHORT, plant=plant, trace=trace, timing=TIMING)
+    """The demo on the stand-in, or a short program on the suspension plant run by its kernel
+    (numpy state, no tables)."""
+    if plant == "standin":
+        return Harness.build("demo", plant=plant, trace=trace, timing=TIMING)
+    from drive_sim.plant.drum_plant import DrumPlant
+
+    return Harness.build(SHORT, plant=DrumPlant(mode="stepped"), trace=trace, timing=TIMING)
 
 
 def in_write(h: Harness) -> bool:
