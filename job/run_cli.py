@@ -39,6 +39,7 @@ from job.session import (
     Wiring,
     build_session,
     estimate_duration_s,
+    make_plant,
 )
 from networks.actions import ActionError, load_actions, parse_at
 from networks.program import tags_path
@@ -96,8 +97,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("program", nargs="?", default="demo",
                    help="test program: a YAML file or a shipped name (demo, front_fork, cyclic_multispeed, bench_10k)")
     p.add_argument("--profile", default="nfo-sinus", help="drive register profile (name or YAML path)")
-    p.add_argument("--plant", default="suspension", choices=PLANTS,
-                   help="what turns behind the emulated drive: the suspension-on-drum model (default) or the stand-in")
+    p.add_argument("--plant", default="suspension", metavar="{" + ",".join(PLANTS) + ",fmu:MODEL.fmu}",
+                   help="what turns behind the emulated drive: the suspension-on-drum model (default), the stand-in, "
+                        "or the drum with an FMI 2.0/3.0 co-simulation FMU's suspension (docs/cosim.md)")
+    p.add_argument("--fmu-map", metavar="MAP.yaml",
+                   help="with --plant fmu:: which FMU variables take the drum's speed, angle and road height and give "
+                        "travel, forces and damper temperature (default: the variables of `camdrum fmu export`)")
     p.add_argument("--realtime", action="store_true", help="real time over a linked pty pair")
     p.add_argument("--port", help="a real drive on this serial device (real time only)")
     p.add_argument("--emulated-drive", action="store_true",
@@ -264,7 +269,10 @@ def main(argv: list[str]) -> int:
         if args.actions:
             actions += load_actions(args.actions, tags)
         trace = open_trace_writer(TraceOptions.from_args(args), args.quiet)
-        session = build_session(program, plant=args.plant, wiring=wiring_of(args),
+        plant = make_plant(args.plant, fmu_map=args.fmu_map) if args.plant.startswith("fmu:") else args.plant
+        if args.fmu_map and not args.plant.startswith("fmu:"):
+            raise ValueError("--fmu-map goes with --plant fmu:MODEL.fmu")
+        session = build_session(program, plant=plant, wiring=wiring_of(args),
                                 drive=DriveOptions(profile=args.profile, device=args.port, emulated=args.emulated_drive),
                                 timing=Timing(args.cycle_ms, args.plant_step_ms), rotations=args.rotations,
                                 actions=actions or None, trace=trace, tags=tags, verbose=not args.quiet)

@@ -102,18 +102,26 @@ class Timing:
     """The coupling step [ms]; None: one cycle for the stand-in, 10 ms for the suspension plant."""
 
 
-def make_plant(name: str, top_kmh: float | None = None, verbose: bool = False) -> Plant:
+def make_plant(name: str, top_kmh: float | None = None, verbose: bool = False, fmu_map: str | None = None) -> Plant:
     """The plant behind the drive: the stand-in, or the suspension-on-drum model with its speed
     tables built up to `top_kmh` (for real time, where a table built on first use would stall the
-    scan that needs it), or with only its kernels compiled.
+    scan that needs it), or with only its kernels compiled; or `fmu:MODEL.fmu`, the drum with an
+    FMU's suspension (`drive_sim.plant.fmu_plant`, mapped by the YAML file `fmu_map`, or as
+    `camdrum fmu export` makes them when None).
 
     The suspension model's import and its tables take a while (numba compiles its kernels on the
     first run after an install, then loads them from its cache); verbose, it says so on stderr.
     """
     if name == "standin":
         return StandinPlant()
+    if name.startswith("fmu:"):
+        from drive_sim.plant.fmu_plant import EXPORTED_MAP, FmuPlant
+
+        return FmuPlant(name.removeprefix("fmu:"), fmu_map or EXPORTED_MAP)
+    if fmu_map is not None:
+        raise ValueError("--fmu-map goes with --plant fmu:MODEL.fmu")
     if name != "suspension":
-        raise ValueError(f"--plant {name!r}: expected one of {', '.join(PLANTS)}")
+        raise ValueError(f"--plant {name!r}: expected one of {', '.join(PLANTS)}, or fmu:MODEL.fmu")
     _say(verbose, "building the suspension plant's tables (the first run after an install compiles "
                   "its numba kernels: about 20 s; later runs load them from the cache)")
     started = time.perf_counter()
@@ -467,8 +475,14 @@ def build_session(program: str | TestProgram = "demo", *, plc_program: ProgramFa
             # The stand-in is exact over any step with a linear ramp: one step per cycle.
             # The suspension plant resolves its own dynamics inside each call (tabulated per
             # revolution, or the kernel at its own step), so 10 ms keeps long runs cheap.
-            plant_step_ms = timing.cycle_ms if isinstance(plant_obj, StandinPlant) else 10.0
+            # An FMU plant says its own (its default experiment's step; None: one cycle).
+            if hasattr(plant_obj, "step_ms"):
+                plant_step_ms = plant_obj.step_ms or timing.cycle_ms
+            else:
+                plant_step_ms = timing.cycle_ms if isinstance(plant_obj, StandinPlant) else 10.0
         drive_plant = DrivePlant(emulated, plant_obj, step_ns=round(plant_step_ms * 1e6))
+        if hasattr(plant_obj, "close"):     # an FMU plant: its instance and extracted files
+            closers.append(plant_obj.close)
     lock = threading.Lock() if wiring.threaded else None
     line = SerialLine(slave, lock) if slave is not None else None
     if wiring is Wiring.PORT:

@@ -119,6 +119,43 @@ def inertial_torque_nm(alpha: float, omega: float, c: InertialLoadConfig) -> flo
     return at_drum / n + c.motor_inertia_kgm2 * n * alpha
 
 
+class SuspensionKernel:
+    """The suspension of a run on the drum, advanced by its kernel (`quarter_car.integrate`) one
+    coupling step at a time: the bench plant's stepped mode and the exported FMU both run this,
+    so the two cannot differ.
+
+    A step shorter than the kernel's `dt_ns` is carried over to the next. After a step, `travel_m`
+    [m] and `tire_force_N` [N] are the last kernel step's, `tire_fx_N` [N] the step's mean.
+    """
+
+    def __init__(self, packed, radius_m: float, dt_ns: int) -> None:
+        self.packed, self.radius_m, self.dt_ns = packed, radius_m, dt_ns
+        self.y, self.jprev = initial_state(packed)
+        self.carry_ns = 0
+        self.travel_m = self.tire_force_N = self.tire_fx_N = 0.0
+
+    def advance(self, dt_ns: int, angle_rad: float, v_surface: float) -> tuple[float, float | None]:
+        """(damper and seal-friction heat [J], mean longitudinal tire force [N], None if no kernel
+        step fell in `dt_ns`) with the drum at `angle_rad` [rad] at the start, its surface at `v_surface` [m/s]."""
+        total = dt_ns + self.carry_ns
+        n = total // self.dt_ns
+        self.carry_ns = total - n * self.dt_ns
+        if n == 0:
+            return 0.0, None
+        y = self.y
+        p = self.packed.p.copy()
+        p[qc.P_V_ROAD] = v_surface
+        p[qc.P_S_START] = angle_rad * self.radius_m
+        before = y[qc.Y_E_DAMP] + y[qc.Y_E_FRIC]
+        rows = np.empty((n, qc.O_SIZE))
+        args = (p,) + self.packed.args()[1:]
+        qc.integrate(y, *args, self.jprev, 0, n, self.dt_ns, 1, rows)
+        after = y[qc.Y_E_DAMP] + y[qc.Y_E_FRIC]
+        self.travel_m, self.tire_force_N = float(rows[-1, qc.O_TRAVEL]), float(rows[-1, qc.O_TIRE_F])
+        self.tire_fx_N = float(rows[:, qc.O_TIRE_FX].mean())
+        return float(after - before), self.tire_fx_N
+
+
 class DrumPlant:
     """A `Plant`: the suspension of `run` on the drum, behind the drive.
 
@@ -163,8 +200,7 @@ class DrumPlant:
         self._packed = pack(run, effects)
         self._n_eq = float(self._packed.p[qc.P_N_EQ])
         self._rolling = float(self._packed.p[qc.P_ROLLING])
-        self._y, self._jprev = initial_state(self._packed)
-        self._carry_ns = 0
+        self._kernel = SuspensionKernel(self._packed, run.drum.radius_m, self.dt_ns) if mode == "stepped" else None
 
     # --- suspension response ----------------------------------------------------
     def prepare(self, max_speed_kmh: float) -> None:
@@ -218,20 +254,19 @@ class DrumPlant:
         return table.energy_between(a, b), table.fx_between(a, b) / (b - a)
 
     def _advance_stepped(self, dt_ns: int, v_surface: float) -> tuple[float, float]:
-        total = dt_ns + self._carry_ns
-        n = total // self.dt_ns
-        self._carry_ns = total - n * self.dt_ns
-        if n == 0:
-            return 0.0, self.tire_fx_N
-        p = self._packed.p.copy()
-        p[qc.P_V_ROAD] = v_surface
-        p[qc.P_S_START] = self.angle_rad * self.run.drum.radius_m
-        before = self._y[qc.Y_E_DAMP] + self._y[qc.Y_E_FRIC]
-        rows = np.empty((n, qc.O_SIZE))
-        args = (p,) + self._packed.args()[1:]
-        qc.integrate(self._y, *args, self._jprev, 0, n, self.dt_ns, 1, rows)
-        after = self._y[qc.Y_E_DAMP] + self._y[qc.Y_E_FRIC]
-        return float(after - before), float(rows[:, qc.O_TIRE_FX].mean())
+        energy, fx = self._kernel.advance(dt_ns, self.angle_rad, v_surface)
+        return energy, self.tire_fx_N if fx is None else fx
+
+    def _suspension(self, dt_ns: int, a: float, b: float, speed_kmh: float, v_surface: float) -> tuple[float, float]:
+        """(damper heat [J], mean longitudinal tire force [N]) over a step turning the drum from angle a to b."""
+        if self.mode == "stepped":
+            return self._advance_stepped(dt_ns, v_surface)
+        return self._advance_tabulated(min(a, b), max(a, b), speed_kmh)
+
+    @property
+    def travel_m(self) -> float | None:
+        """The suspension's travel after the last step [m, compression positive]; None when tabulated."""
+        return self._kernel.travel_m if self._kernel is not None else None
 
     # --- heat -------------------------------------------------------------------
     def _heat(self, dt: float, damper_w: float, motor_torque: float, relays: Relays) -> None:
@@ -258,10 +293,7 @@ class DrumPlant:
         a = self.angle_rad
         b = a + 2 * math.pi * mean_hz * dt
         speed_kmh = abs(mean_hz) * KMH_PER_DRUM_HZ
-        if self.mode == "stepped":
-            energy, fx = self._advance_stepped(dt_ns, 2 * math.pi * mean_hz * self.run.drum.radius_m)
-        else:
-            energy, fx = self._advance_tabulated(min(a, b), max(a, b), speed_kmh)
+        energy, fx = self._suspension(dt_ns, a, b, speed_kmh, 2 * math.pi * mean_hz * self.run.drum.radius_m)
         alpha = 2 * math.pi * (drum_hz - self.drum_hz) / dt if dt_ns else 0.0
         self.drum_hz, self.angle_rad, self.t_ns = drum_hz, b, t_ns
         self.damper_heat_J += energy
