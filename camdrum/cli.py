@@ -21,6 +21,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "trace": ("plc.trace_cli:main", "what a trace holds; export chosen tags to Parquet for pandas or polars"),
     "life": ("life.cli:main", "a whole test program on the suspension model, from its periodic steady state"),
     "sweep": ("life.sweep:main", "life (or a short run) over many configurations on Dask; results to Parquet"),
+    "fmu": ("drive_sim.plant.fmu_cli:main", "the plant as an FMI co-simulation FMU (export), and FMUs checked for --plant fmu:"),
 }
 
 BENCHES: dict[str, tuple[str, str]] = {
@@ -34,6 +35,7 @@ BENCHES: dict[str, tuple[str, str]] = {
     "sweep": ("life.sweep_bench:main", "sweep configurations per second on one and on two local Dask workers"),
     "hmi": ("hmi.bench:main", "what the panel's other users feel during a login attack and a log flood"),
     "peers": ("plc.ladder.peers.bench:main", "the peer program on our ladder runtime, pyrung and awlsim: µs per scan, disagreements"),
+    "cosim": ("job.cosim_bench:main", "FMU plant steps/s beside the native plant's, snapshot/restore time, branches/s, round-trip error"),
 }
 
 COMMANDS["bench"] = ("camdrum.cli:bench", "benchmarks: " + ", ".join(BENCHES) + " (`camdrum bench` lists them)")

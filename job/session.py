@@ -115,6 +115,10 @@ def make_plant(name: str, top_kmh: float | None = None, verbose: bool = False, f
     if name == "standin":
         return StandinPlant()
     if name.startswith("fmu:"):
+        try:
+            import fmpy  # noqa: F401  (the FMU plant's runner: an optional extra)
+        except ImportError:
+            raise ValueError(f"--plant {name}: FMPy is not installed (pip install '.[fmu]')") from None
         from drive_sim.plant.fmu_plant import EXPORTED_MAP, FmuPlant
 
         return FmuPlant(name.removeprefix("fmu:"), fmu_map or EXPORTED_MAP)

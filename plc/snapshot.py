@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import collections
 import enum
+import gc
 import io
 import random
 import types
@@ -53,19 +54,105 @@ class Snapshot:
 
 def take(roots: Iterable[Any], skip: Iterable[Any] = ()) -> Snapshot:
     """Record the state of everything reachable from `roots` except the objects in `skip`."""
+    # Thousands of small records and no cycles among them: the cyclic collector, run on the
+    # allocation count, would walk the whole heap several times over for nothing.
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return _take(list(roots), skip)
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _take(roots: list[Any], skip: Iterable[Any]) -> Snapshot:
     seen = {id(o) for o in skip}
     records: list[tuple[Any, str, Any]] = []
-    stack: list[tuple[Any, str]] = [(r, type(r).__name__) for r in roots]
+    stack = list(roots)
+    kinds = _KINDS
     while stack:
-        obj, path = stack.pop()
-        if isinstance(obj, _ATOMIC) or id(obj) in seen:
+        obj = stack.pop()
+        cls = type(obj)
+        kind = kinds.get(cls) or _learn(cls)
+        if kind == "atomic" or id(obj) in seen:
             continue
         seen.add(id(obj))
-        kind, state, children = _capture(obj, path)
-        if kind:
-            records.append((obj, kind, state))
-        stack.extend(children)
+        if kind == "object":
+            attrs = getattr(obj, "__dict__", None)
+            slots = {n: getattr(obj, n) for n in _SLOTS[cls] if hasattr(obj, n)}
+            records.append((obj, kind, (None if attrs is None else dict(attrs), slots)))
+            if attrs:
+                stack.extend(attrs.values())
+            stack.extend(slots.values())
+        elif kind == "cell":
+            try:
+                value = obj.cell_contents
+            except ValueError:          # an empty cell (a name not yet bound)
+                continue
+            records.append((obj, kind, value))
+            stack.append(value)
+        elif kind == "list" or kind == "deque":
+            records.append((obj, kind, list(obj)))
+            stack.extend(obj)
+        elif kind == "dict":
+            records.append((obj, kind, dict(obj)))
+            stack.extend(obj.values())
+            stack.extend(obj)
+        elif kind == "tuple":
+            stack.extend(obj)
+        elif kind == "function":
+            stack.extend(obj.__closure__ or ())
+        elif kind == "method":
+            stack.append(obj.__self__)
+        elif kind == "set":
+            records.append((obj, kind, set(obj)))
+            stack.extend(obj)
+        elif kind == "bytearray":
+            records.append((obj, kind, bytes(obj)))
+        elif kind == "ndarray":
+            if obj.dtype.hasobject:
+                raise SnapshotError(f"{_path_to(roots, skip, obj)}: a numpy array of Python objects cannot be snapshot")
+            if obj.flags.writeable:
+                records.append((obj, kind, obj.copy()))
+        elif kind == "custom":
+            records.append((obj, kind, obj.snapshot_state()))
+        elif kind == "random":
+            records.append((obj, kind, obj.getstate()))
+        elif kind != "skip":
+            raise SnapshotError(f"{_path_to(roots, skip, obj)}: {kind}")
     return Snapshot(records)
+
+
+def _path_to(roots: list[Any], skip: Iterable[Any], target: Any) -> str:
+    """Where `target` hangs in the graph (``Session.cpu.program...``), for a refusal's message: walked
+    again with names, since the fast walk keeps none."""
+    seen = {id(o) for o in skip}
+    stack = [(r, type(r).__name__) for r in roots]
+    while stack:
+        obj, path = stack.pop()
+        if obj is target:
+            return path
+        kind = _KINDS.get(type(obj)) or _learn(type(obj))
+        if kind in ("atomic", "skip", "custom") or id(obj) in seen:
+            continue
+        seen.add(id(obj))
+        if kind == "object":
+            items = {**getattr(obj, "__dict__", {}), **{n: getattr(obj, n) for n in _SLOTS[type(obj)] if hasattr(obj, n)}}
+            stack += [(v, f"{path}.{n}") for n, v in items.items()]
+        elif kind in ("list", "deque", "tuple", "set"):
+            stack += [(v, f"{path}[{i}]") for i, v in enumerate(obj)]
+        elif kind == "dict":
+            stack += [(v, f"{path}[{k!r}]") for k, v in obj.items()]
+        elif kind == "function":
+            stack += [(c, f"{path}.<closure of {obj.__qualname__}>") for c in obj.__closure__ or ()]
+        elif kind == "method":
+            stack.append((obj.__self__, path))
+        elif kind == "cell":
+            try:
+                stack.append((obj.cell_contents, path))
+            except ValueError:
+                pass
+    return type(target).__qualname__
 
 
 def restore(snapshot: Snapshot) -> None:
@@ -96,58 +183,20 @@ def restore(snapshot: Snapshot) -> None:
             obj.restore_state(state)
 
 
-def _capture(obj: Any, path: str) -> tuple[str | None, Any, list[tuple[Any, str]]]:
-    """(kind, state, children to walk) of one object."""
-    cls = type(obj)
-    kind = _KINDS.get(cls)
-    if kind is None:
-        kind = _KINDS[cls] = _kind_of(cls)
-    if kind == "object":
-        attrs = getattr(obj, "__dict__", None)
-        slots = _SLOTS[cls]
-        slot_state = {n: getattr(obj, n) for n in slots if hasattr(obj, n)}
-        children = [(v, path) for v in (attrs or {}).values()] + [(v, path) for v in slot_state.values()]
-        return "object", (None if attrs is None else dict(attrs), slot_state), children
-    if kind == "cell":
-        try:
-            value = obj.cell_contents
-        except ValueError:          # an empty cell (a name not yet bound)
-            return None, None, []
-        return "cell", value, [(value, path)]
-    if kind == "list" or kind == "deque":
-        return kind, list(obj), [(v, path) for v in obj]
-    if kind == "dict":
-        return "dict", dict(obj), [(v, path) for v in obj.values()] + [(k, path) for k in obj]
-    if kind == "tuple":
-        return None, None, [(v, path) for v in obj]
-    if kind == "function":
-        return None, None, [(c, f"{path}.<closure {obj.__qualname__}>") for c in obj.__closure__ or ()]
-    if kind == "method":
-        return None, None, [(obj.__self__, path)]
-    if kind == "custom":
-        return "custom", obj.snapshot_state(), []
-    if kind == "random":
-        return "random", obj.getstate(), []
-    if kind == "ndarray":
-        if obj.dtype.hasobject:
-            raise SnapshotError(f"{path}: a numpy array of Python objects cannot be snapshot")
-        return ("ndarray", obj.copy(), []) if obj.flags.writeable else (None, None, [])
-    if kind == "bytearray":
-        return "bytearray", bytes(obj), []
-    if kind == "set":
-        return "set", set(obj), [(v, path) for v in obj]
-    if kind == "skip":
-        return None, None, []
-    raise SnapshotError(f"{path}: {kind}")
-
-
 _KINDS: dict[type, str] = {}
 """How each type is captured, worked out once per type (the walk visits thousands of objects)."""
 _SLOTS: dict[type, tuple[str, ...]] = {}
 
 
+def _learn(cls: type) -> str:
+    kind = _KINDS[cls] = _kind_of(cls)
+    return kind
+
+
 def _kind_of(cls: type) -> str:
     """The capture kind of a type; anything else is the text of the refusal."""
+    if issubclass(cls, _ATOMIC):
+        return "atomic"
     if hasattr(cls, "snapshot_state") and hasattr(cls, "restore_state"):
         return "custom"
     for base, kind in ((random.Random, "random"), (np.ndarray, "ndarray"), (bytearray, "bytearray"),
