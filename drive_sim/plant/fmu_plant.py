@@ -11,11 +11,12 @@ The map (YAML, `FmuMap`) names the FMU's variables::
 
     inputs:  {drum_speed: omega, drum_angle: theta, road_height: w}       # each optional
     outputs: {travel: u, tire_fx: Fx, tire_force: Fz, damper_power: P, damper_temperature: T}
+    units:   {damper_temperature: K}     # optional: for variables the FMU declares no unit for
     step_ms: 5        # optional: else the FMU's default experiment step, else the PLC cycle
 
 At load the FMU is checked: FMI version, co-simulation support, and for every variable the map
-names: that it exists, is a real, has the right causality, and (if it declares one) the unit
-`UNITS` expects (a temperature in K is converted). Each problem is an `FmuError` naming the
+names: that it exists, is a real, has the right causality, and that its unit (the one it
+declares, or else the map's `units`) is the one `UNITS` expects (a temperature in K is converted). Each problem is an `FmuError` naming the
 variable and the map field.
 """
 from __future__ import annotations
@@ -26,7 +27,7 @@ import shutil
 from pathlib import Path
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from drive_sim.plant.drum_plant import DrumPlant
 from drive_sim.plant.road import road_height
@@ -77,8 +78,20 @@ class FmuOutputs(_Model):
 class FmuMap(_Model):
     inputs: FmuInputs = FmuInputs()
     outputs: FmuOutputs = FmuOutputs()
+    units: dict[str, str] = {}
+    """The unit of a mapped quantity whose FMU variable declares none (PythonFMU's never do), e.g.
+    ``{damper_temperature: K}``; one the FMU does declare must agree with it."""
     step_ms: float | None = Field(default=None, gt=0)
     """The coupling step [ms]; None: the FMU's default experiment step, else the PLC cycle."""
+
+    @model_validator(mode="after")
+    def _known_units(self) -> "FmuMap":
+        for quantity, unit in self.units.items():
+            if quantity not in UNITS:
+                raise ValueError(f"units.{quantity}: not a mapped quantity (one of {', '.join(UNITS)})")
+            if unit not in UNITS[quantity]:
+                raise ValueError(f"units.{quantity}: {unit!r}, expected {' or '.join(map(repr, UNITS[quantity]))}")
+        return self
 
 
 EXPORTED_MAP = FmuMap(inputs=FmuInputs(drum_speed="drum_speed", drum_angle="drum_angle"),
@@ -136,6 +149,10 @@ def check_fmu(fmu: str | Path, fmu_map: FmuMap):
             expected = UNITS[quantity]
             if unit is not None and unit not in expected:
                 raise FmuError(f"{where}: unit {unit!r}, expected {' or '.join(map(repr, expected))}")
+            stated = fmu_map.units.get(quantity)
+            if unit is not None and stated is not None and stated != unit:
+                raise FmuError(f"{where}: the FMU declares unit {unit!r}, the map says {stated!r}")
+            unit = unit or stated
             offset = -273.15 if unit == "K" else 0.0
             found[quantity] = _Var(var.valueReference, 1.0, offset)
     if not any(getattr(fmu_map.inputs, q) for q in FmuInputs.model_fields):
@@ -238,6 +255,12 @@ class FmuPlant(DrumPlant):
             self.fmu.freeFMUState(handle)
 
     def close(self) -> None:
+        """Terminate and free the FMU instance. Its library stays loaded (FMPy's `freeInstance` would
+        unload it): a PythonFMU FMU runs inside this very interpreter, and unloading its library
+        under live Python objects corrupts the heap at exit."""
         self.fmu.terminate()
-        self.fmu.freeInstance()
+        if self.fmi3:
+            self.fmu.fmi3FreeInstance(self.fmu.instance)
+        else:
+            self.fmu.fmi2FreeInstance(self.fmu.component)
         shutil.rmtree(self._dir, ignore_errors=True)
