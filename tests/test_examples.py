@@ -219,10 +219,24 @@ RUNS: dict[str, Run | list[Run]] = {
     "python -m drive_sim.plant.figures docs/img": Run(files=("docs/img",), timeout_s=240),
     # docs/runtime.md
     "camdrum bench runtime [--json] [--quick]": Run("camdrum bench runtime --json --quick", timeout_s=180),
+    # docs/cosim.md (and README.md)
+    "camdrum fmu export drive_sim/plant/examples/quarter_car.yaml -o suspension.fmu": Run(
+        files=("suspension.fmu",), expect=("no problems",), timeout_s=180),
+    "camdrum fmu export RUN.yaml -o suspension.fmu": Run(
+        "camdrum fmu export drive_sim/plant/examples/front_fork.yaml -o suspension.fmu", files=("suspension.fmu",),
+        timeout_s=180, why="RUN.yaml: a shipped run"),
+    "python -m pythonfmu build -f examples/fmu/quarter_car_fmu.py": Run(files=("QuarterCar.fmu",), timeout_s=180),
+    "camdrum bench cosim --json": Run("camdrum bench cosim --json --quick", timeout_s=240, why=SHORT_BENCH),
 }
 
 PROBE = "a real drive on a serial port (tests/drive/test_drive_probe.py probes the emulated drive and modbus-tk's slave)"
+FMU_FIRST = ("needs the FMU that the command before it writes (each command runs in its own fresh folder): "
+             "tests/cosim/test_cosim_fmu.py and test_cosim_example_fmu.py build it and run the same")
 NOT_RUNNABLE: dict[str, str] = {
+    "camdrum fmu check suspension.fmu": FMU_FIRST,
+    "camdrum run --plant fmu:suspension.fmu --timeout 20": FMU_FIRST,
+    "camdrum run --plant fmu:QuarterCar.fmu --fmu-map examples/fmu/quarter_car_map.yaml": FMU_FIRST,
+    "camdrum run --plant fmu:MODEL.fmu --fmu-map map.yaml": FMU_FIRST,
     "camdrum run --port /dev/ttyUSB0 --profile nfo-sinus": "a real drive on /dev/ttyUSB0 (the same path against "
                                                            "the emulated drive on a pty: test_program_real_port.py)",
     "camdrum run --port /dev/ttyUSB0 --rotations modbus:tcp://HOST:502:1:30001": "a real drive and a Modbus I/O module "
