@@ -259,8 +259,6 @@ class FmuPlant(DrumPlant):
         unload it): a PythonFMU FMU runs inside this very interpreter, and unloading its library
         under live Python objects corrupts the heap at exit."""
         self.fmu.terminate()
-        if self.fmi3:
-            self.fmu.fmi3FreeInstance(self.fmu.instance)
-        else:
-            self.fmu.fmi2FreeInstance(self.fmu.component)
+        free = self.fmu.fmi3FreeInstance if self.fmi3 else self.fmu.fmi2FreeInstance
+        free(self.fmu.component)
         shutil.rmtree(self._dir, ignore_errors=True)
