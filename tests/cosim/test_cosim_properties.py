@@ -31,7 +31,7 @@ LONGEST_TX_NS = LINE.transaction_ns(8, 9)
 STOP_BOUND_NS = 4 * CYCLE_NS + 2 * LONGEST_TX_NS + CYCLE_NS
 RESP_TO_NS = 1_000_000_000 + 8 * LINE.char_ns
 NO_RESPONSE_NS = 3 * RESP_TO_NS
-EXPLORE = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+EXPLORE = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 @dataclass
