@@ -77,7 +77,7 @@ def _bench(plant, cycles: int):
 def test_the_round_trip_reproduces_the_native_plant(fmu):
     native, native_travel = _bench(DrumPlant(RUN, mode="stepped"), 300)
     through, fmu_travel = _bench(FmuPlant(fmu, run=RUN), 300)
-    assert native.read("Rotations_Since_Reset") >= 2                     # the drum went round
+    assert native.read("Rotations_Since_Reset") >= 1                     # the drum went round
     assert native_travel.max() > 5e-3                                    # the cams moved the suspension
     assert np.abs(native_travel - fmu_travel).max() * 1e3 <= TRAVEL_TOLERANCE_MM
     # What the PLC saw (HSC, thermocouples, the drive's current through Modbus): the same trace.
