@@ -8,6 +8,7 @@ argv (a list of str) and returns an exit code.
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -90,7 +91,15 @@ def bench(argv: list[str]) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
+    """`camdrum ...`; with `argv` None (the console script, `python -m camdrum.cli`) it is the process's
+    own command, and may end the process itself (`_end_process`)."""
+    rc = _dispatch(sys.argv[1:] if argv is None else argv)
+    if argv is None:
+        _end_process(rc)
+    return rc
+
+
+def _dispatch(argv: list[str]) -> int:
     if not argv or argv[0] in ("-h", "--help"):
         print(_usage())
         return 0 if argv else 2
@@ -99,6 +108,17 @@ def main(argv: list[str] | None = None) -> int:
         print(f"camdrum: unknown command {name!r}\n\n{_usage()}", file=sys.stderr)
         return 2
     return _call(COMMANDS[name][0], rest)
+
+
+def _end_process(rc: int) -> None:
+    """An FMU made by PythonFMU runs inside this interpreter, and its library can corrupt the heap while
+    Python finalises ("corrupted double-linked list", SIGABRT, after every output is written: upstream
+    NTNU-IHB/PythonFMU#228). When one has run (its `pythonfmu` package is loaded), the process ends here,
+    its outputs flushed, without the finalisation: every file is already closed by the command."""
+    if "pythonfmu" in sys.modules or "pythonfmu3" in sys.modules:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(rc)
 
 
 if __name__ == "__main__":
