@@ -9,11 +9,13 @@ answer from the last cycle's image, refuse by its access rules, and queue writes
 the next cycle. Three more overrides, each small:
 
 - the connection request must call rack 0, slot 1 (or 0), as the S7-1200 takes;
-- the PDU size is capped at the S7-1200's 240 bytes;
+- the communication setup grants at most the S7-1200's 240 bytes and 3 parallel jobs,
+  never more than the client asked for; a request longer than that is refused (16#8500);
 - start/stop, block upload/download and delete are refused ("function not
   available"), since no S7-1200 lets a PUT/GET partner do them;
-- the module identification (SZL 16#001C, 16#0011, 16#0131) is an S7-1200's, not
-  the library's CPU 315;
+- every user-data reply is ours or repaired: the system status lists (`s7szl`) are an
+  S7-1200's, in the manual's record layouts, fragmented when longer than a PDU, and the
+  library's user-data errors name the request's own function group with a code a CPU uses;
 - the listening socket is bound without the library's SO_REUSEPORT, with which a
   second server would bind the same port and the kernel would share the clients out
   between the two PLCs.
@@ -30,25 +32,18 @@ from typing import Any
 from snap7.error import S7ConnectionError
 from snap7.server import CPUState, Server, ServerState
 
-from plc.comm import access, s7pdu
+from plc.comm import access, s7pdu, s7szl
 from plc.comm.access import AccessRules, Refused
 from plc.comm.image import ImageReader
+from plc.comm.s7szl import CONNECTIONS, PDU_SIZE
 
-PDU_SIZE = 240
 SETUP = 0xF0
+MAX_AMQ = 3
+"""Parallel jobs the S7-1200 grants (nodeS7's logs of real 1200s: "PDU 240 and 3 max parallel")."""
 REFUSED_FUNCTIONS = {0x1A, 0x1B, 0x1C, 0x1D, 0x1E, 0x1F, 0x28, 0x29}
 """Request download, download block, download ended, start upload, upload, end upload,
 PLC control (start, compress, copy RAM to ROM, delete), PLC stop."""
 RACK, SLOTS = 0, (0, 1)
-
-MODULE_TYPE = "CPU 1214C DC/DC/DC"
-ORDER_NUMBER, FIRMWARE = "6ES7 214-1AG40-0XB0", (4, 4, 0)
-"""The bench's CPU class (SPEC §1), with the firmware that brought the OPC UA server."""
-STATION = "S71200/ET200MP station_1"
-SERIAL = "S C-CAMDRUM-SOFT"
-"""No hardware serial: a value that says what answers."""
-CONNECTIONS = 16
-"""The S7-1200's connections for PG, HMI and S7 partners together; the 17th is closed."""
 
 ITEM_CODE = {
     access.READ_ONLY: s7pdu.ACCESS_DENIED,
@@ -72,6 +67,10 @@ class S7Server(Server):
         super().__init__(log=False, max_clients=CONNECTIONS)
         self.image, self.rules, self.put_get, self.channel, self.name = image, rules, put_get, channel, name
         self._pdu: dict[tuple[str, int], int] = {}
+        self._fragments: dict[tuple[str, int], tuple[int, list[bytes]]] = {}
+        self._sequence = 0
+        mode = image.snapshot().mode
+        self._mode = (mode, {"RUN": "STARTUP"}.get(mode, "STOP"), time.time())   # as after power-on
 
     # -- connection ---------------------------------------------------------------
 
@@ -106,38 +105,85 @@ class S7Server(Server):
             super()._handle_client(client_socket, address)
         finally:
             self._pdu.pop(address, None)
-
-    def _get_szl_data(self, szl_id: int, szl_index: int) -> bytes | None:
-        """What `get_cpu_info`, `get_order_code` and `get_cp_info` read: an S7-1200's identity."""
-        if szl_id == 0x001C:
-            return _component_identification(self.name)
-        if szl_id == 0x0011:
-            mlfb = ORDER_NUMBER.encode().ljust(20, b"\x00")
-            return struct.pack(">HH", 26, 1) + struct.pack(">H", 1) + mlfb + bytes([0, *FIRMWARE])
-        if szl_id == 0x0131:
-            return struct.pack(">HHHH", PDU_SIZE, CONNECTIONS, 0, 0)   # no MPI or bus rate
-        return super()._get_szl_data(szl_id, szl_index)
-
-    # -- jobs ---------------------------------------------------------------------
+            self._fragments.pop(address, None)
 
     def _process_request(self, request_data: bytes, client_address: tuple[str, int]) -> bytes | None:
         pdu = request_data
-        if len(pdu) >= 11 and pdu[0] == 0x32 and pdu[1] == s7pdu.JOB:
-            ref = struct.unpack_from(">H", pdu, 4)[0]
+        if len(pdu) < 10 or pdu[0] != 0x32:
+            return super()._process_request(request_data, client_address)
+        ref = struct.unpack_from(">H", pdu, 4)[0]
+        if pdu[1] == s7pdu.JOB and len(pdu) >= 18 and pdu[10] == SETUP:
+            return self._setup(pdu, ref, client_address)
+        if len(pdu) > self._pdu.get(client_address, PDU_SIZE):
+            # what a CPU answers to a request over the negotiated size (node-red-contrib-s7 issue 134)
+            return s7pdu.error_reply(ref, s7pdu.DATA_OVER_PDU)
+        if pdu[1] == s7szl.USERDATA:
+            return self._userdata(pdu, client_address)
+        if pdu[1] == s7pdu.JOB and len(pdu) >= 11:
             function = pdu[10]
             if function in (s7pdu.READ, s7pdu.WRITE):
                 return self._var_job(pdu, ref, client_address)
-            if function == SETUP and len(pdu) >= 18:
-                return self._setup(pdu, ref, client_address)
             if function in REFUSED_FUNCTIONS:
                 return s7pdu.error_reply(ref, s7pdu.FUNCTION_NOT_AVAILABLE)
         return super()._process_request(request_data, client_address)
 
     def _setup(self, pdu: bytes, ref: int, client: tuple[str, int]) -> bytes:
-        wanted = struct.unpack_from(">H", pdu, 16)[0]
-        size = self._pdu[client] = max(min(wanted, PDU_SIZE), 64)
-        params = struct.pack(">BBHHH", SETUP, 0, 1, 1, size)
+        """Grant what was asked, capped at the CPU's own limits: never more."""
+        calling, called, wanted = struct.unpack_from(">HHH", pdu, 12)
+        size = self._pdu[client] = min(wanted, PDU_SIZE)
+        params = struct.pack(">BBHHH", SETUP, 0, max(1, min(calling, MAX_AMQ)), max(1, min(called, MAX_AMQ)), size)
         return struct.pack(">BBHHHHBB", 0x32, s7pdu.ACK_DATA, 0, ref, len(params), 0, 0, 0) + params
+
+    # -- user data: system status lists, and the library's other services repaired ------
+
+    def _userdata(self, pdu: bytes, client: tuple[str, int]) -> bytes | None:
+        try:
+            job = s7szl.parse_userdata(pdu)
+        except s7szl.BadUserData as exc:
+            log.info("S7: malformed user data from %s: %s", client, exc)
+            return s7pdu.error_reply(struct.unpack_from(">H", pdu, 4)[0], s7pdu.INVALID_JOB)
+        if job.kind != s7szl.REQUEST:
+            return None
+        if job.group == s7szl.GROUP_CPU and job.subfunction == s7szl.READ_SZL:
+            return self._read_szl(job, client)
+        reply = super()._process_request(pdu, client)
+        if reply is None or len(reply) < 26 or reply[1] != s7szl.USERDATA:
+            return reply
+        if reply[10 + struct.unpack_from(">H", reply, 6)[0]] not in (s7szl.OK, s7szl.NO_DATA):
+            # the library answers every user-data error as a "Read SZL" with a bare return code
+            return s7szl.error_reply(job, s7szl.NOT_IMPLEMENTED)
+        return reply
+
+    def _read_szl(self, job: s7szl.UserData, client: tuple[str, int]) -> bytes:
+        """The first fragment of a list, or (a follow-up: no data, its sequence) the next one."""
+        pending = self._fragments.pop(client, None)
+        if job.return_code == s7szl.NO_DATA and not job.data:
+            if pending is None or pending[0] != job.sequence:
+                return s7szl.error_reply(job, s7szl.SZL_NOT_AVAILABLE)
+            sequence, rest = pending
+        else:
+            if len(job.data) != 4:
+                return s7szl.error_reply(job, s7szl.SZL_NOT_AVAILABLE)
+            szl_id, index = struct.unpack(">HH", job.data)
+            found = s7szl.szl(szl_id, index, self._status(), self.name)
+            if isinstance(found, int):
+                return s7szl.error_reply(job, found)
+            self._sequence = self._sequence % 255 + 1
+            sequence, rest = self._sequence, s7szl.fragments(found, self._pdu.get(client, PDU_SIZE))
+        if len(rest) > 1:
+            self._fragments[client] = (sequence, rest[1:])
+            return s7szl.reply(job, rest[0], sequence, more=True)
+        return s7szl.reply(job, rest[0], sequence if pending else 0)
+
+    def _status(self) -> s7szl.CPUStatus:
+        """The CPU's mode from the image, and when it last changed as this door saw it."""
+        mode = self.image.snapshot().mode
+        if mode != self._mode[0]:
+            self._mode = (mode, self._mode[0], time.time())
+        self.cpu_state = CPUState.RUN if mode == "RUN" else CPUState.STOP
+        return s7szl.CPUStatus(*self._mode)
+
+    # -- jobs ---------------------------------------------------------------------
 
     def _var_job(self, pdu: bytes, ref: int, client: tuple[str, int]) -> bytes:
         remote = f"{client[0]}:{client[1]}"
@@ -224,15 +270,6 @@ def _describe(item: s7pdu.Item) -> str:
         return f"%DB{item.db}.DBX{item.start}.{item.bit}" if item.area == "DB" else f"%{item.area}{item.start}.{item.bit}"
     span = f"{item.start}" + (f"..{item.start + item.nbytes - 1}" if item.nbytes > 1 else "")
     return f"%DB{item.db}.DBB{span}" if item.area == "DB" else f"%{item.area or '?'}B{span}"
-
-
-def _component_identification(name: str) -> bytes:
-    """SZL 16#001C as python-snap7's client reads it: fields at fixed offsets of the record list."""
-    data = bytearray(210)
-    for offset, size, text in ((6, 24, STATION), (40, 24, name), (108, 26, "Original Siemens Equipment"),
-                               (142, 24, SERIAL), (176, 32, MODULE_TYPE)):
-        data[offset:offset + size] = text.encode("ascii", "replace")[:size - 1].ljust(size, b"\x00")
-    return bytes(data)
 
 
 def _called_tsap(sock: socket.socket, timeout_s: float = 5.0) -> bytes | None:

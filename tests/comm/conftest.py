@@ -206,6 +206,17 @@ def closed_doors(plc, comm_dir):
     servers.stop()
 
 
+@pytest.fixture
+def own_plc(tmp_path):
+    """A PLC of its own, which the test may stop, with an S7 door on the defaults (PUT/GET off)."""
+    live = _live_plc()
+    live.start()
+    servers = _doors(live, CommConfig(), tmp_path, s7=("127.0.0.1", 0))
+    yield live, servers
+    servers.stop()
+    live.stop()
+
+
 # -- Node.js peers --------------------------------------------------------------------
 
 def node_missing(package: str) -> str | None:

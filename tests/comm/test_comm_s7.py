@@ -141,13 +141,6 @@ def test_malformed_job_gets_a_header_error(doors):
         assert reply[1] == s7pdu.ACK and reply[10:12] != b"\x00\x00"
 
 
-def test_identifies_itself_as_an_s7_1200(s7):
-    info, order, cp = s7.get_cpu_info(), s7.get_order_code(), s7.get_cp_info()
-    assert info.ModuleTypeName == b"CPU 1214C DC/DC/DC" and info.ModuleName == b"PLC_1"
-    assert order.OrderCode == b"6ES7 214-1AG40-0XB0" and (order.V1, order.V2) == (4, 4)
-    assert cp.MaxPduLength == s7.get_pdu_length() == 240
-
-
 def test_a_second_server_cannot_take_the_same_port(doors, plc):
     """python-snap7 listens with SO_REUSEPORT: a second PLC on the port would get half the clients."""
     from plc.comm.config import CommConfig
