@@ -11,6 +11,10 @@
 3. `opcua_sub_latency_ms_p99`: a tag changes in the CPU (10 ms cycle, real time) until an
    asyncua subscriber at 100 ms sampling and publishing is told (goal <= one cycle + the
    sampling interval, 110 ms).
+4. `tshark_malformed`: replies that Wireshark's dissectors call malformed or unknown, over a
+   loopback capture of every request the doors support (`wire.exercise_s7`, python-snap7;
+   `wire.exercise_opcua`, asyncua) out of `tshark_replies` (goal 0); null, with
+   `tshark_note` saying why, where dumpcap or tshark cannot run.
 """
 from __future__ import annotations
 
@@ -27,6 +31,7 @@ from typing import Any
 
 from plc.bench import print_figures, synthetic_program, synthetic_tags
 from plc.clock import RealClock, VirtualClock
+from plc.comm import wire
 from plc.comm.config import CommConfig
 from plc.comm.servers import CommServers
 from plc.config import CPUConfig
@@ -35,7 +40,8 @@ from plc.io import MemoryIO
 from plc.program import Network, Program
 from plc.tags import Tag, TagTable
 
-TARGETS = {"scan_ratio_served_plain": 1.1, "s7_read_100B_ms_p50": 2.0, "opcua_sub_latency_ms_p99": 110.0}
+TARGETS = {"scan_ratio_served_plain": 1.1, "s7_read_100B_ms_p50": 2.0, "opcua_sub_latency_ms_p99": 110.0,
+           "tshark_malformed": 0}
 BENCH_CONFIG = {"s7": {"put_get": True}, "opcua": {"security": ["None", "Basic256Sha256_SignAndEncrypt"]}}
 CLIENT_URI = "urn:camdrum:bench-client"
 
@@ -276,14 +282,36 @@ def _client_certificate(state: Path) -> tuple[Path, Path]:
     return cert_path, key_path
 
 
+# -- 4. Wireshark's verdict ----------------------------------------------------------------
+
+def tshark_verdict(state: Path) -> dict[str, Any]:
+    why = wire.unavailable()
+    if why:
+        return {"tshark_malformed": None, "tshark_replies": 0, "tshark_note": why}
+    cpu = CPU(synthetic_program(), synthetic_tags(), MemoryIO(), RealClock(), CPUConfig(min_cycle_ms=10))
+    with CommServers(cpu, CommConfig.model_validate(BENCH_CONFIG), s7=("127.0.0.1", 0), opcua=("127.0.0.1", 0),
+                     state=state) as servers, _Runner(cpu):
+        s7, url = servers.endpoints["s7"][1], servers.endpoints["opcua"]
+        ua = int(url.rsplit(":", 1)[1].strip("/"))
+        tag = next(t.name for t in cpu.tags.tags.values() if t.address.startswith("%M"))
+        node = f'ns=3;s="{tag}"'
+        with wire.capture([s7, ua]) as pcap:
+            wire.exercise_s7(s7)
+            wire.exercise_opcua(url, node, node)
+        frames = wire.judge(pcap, s7=[s7], opcua=[ua])
+    return {"tshark_malformed": sum(f.problem for f in frames), "tshark_replies": len(frames),
+            "tshark_problems": [f"{f.number}: {f.info} {f.expert}".strip() for f in frames if f.problem][:10]}
+
+
 def measure(quick: bool = False) -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as tmp:
         state = Path(tmp)
         result = {**round_trips(state, 200 if quick else 1000),
                   **subscription_latency(state, 4 if quick else 15),
-                  **scan_cost(state, 2000 if quick else 10000, 3 if quick else 8)}
+                  **scan_cost(state, 2000 if quick else 10000, 3 if quick else 8),
+                  **tshark_verdict(state)}
     result["targets"] = TARGETS
-    result["targets_met"] = {k: result[k] <= v for k, v in TARGETS.items()}
+    result["targets_met"] = {k: result[k] is not None and result[k] <= v for k, v in TARGETS.items()}
     return result
 
 

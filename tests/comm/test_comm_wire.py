@@ -8,7 +8,6 @@ unrepaired server, so it is not a judge that passes everything.
 """
 from __future__ import annotations
 
-import asyncio
 import socket
 import struct
 import time
@@ -16,36 +15,16 @@ import time
 import pytest
 import snap7
 from snap7.error import S7Error
-from snap7.type import Area, Block
 
 from plc.comm import s7pdu, wire
 
-CR = bytes.fromhex("0300001611e00000000100c0010ac1020100c2020101")   # COTP connection request, rack 0 slot 1
+_iso, _connect, _setup = wire.iso_exchange, wire.iso_connect, wire.setup_job
 
 
 def _tshark():
     why = wire.unavailable()
     if why:
         pytest.skip(why)
-
-
-def _iso(sock: socket.socket, pdu: bytes) -> bytes:
-    """Send one S7 PDU over ISO-on-TCP and return the S7 PDU of the reply."""
-    sock.sendall(struct.pack(">BBH", 3, 0, 7 + len(pdu)) + b"\x02\xf0\x80" + pdu)
-    head = sock.recv(4, socket.MSG_WAITALL)
-    body = sock.recv(struct.unpack(">H", head[2:])[0] - 4, socket.MSG_WAITALL)
-    return body[3:]
-
-
-def _connect(port: int) -> socket.socket:
-    sock = socket.create_connection(("127.0.0.1", port), timeout=5)
-    sock.sendall(CR)
-    assert sock.recv(64)[5] == 0xD0
-    return sock
-
-
-def _setup(amq_calling: int, amq_called: int, pdu: int) -> bytes:
-    return struct.pack(">BBHHHHBBHHH", 0x32, 1, 0, 1, 8, 0, 0xF0, 0, amq_calling, amq_called, pdu)
 
 
 def _szl(c: snap7.Client, szl_id: int, index: int) -> bytes:
@@ -121,48 +100,15 @@ def test_cpu_status_follows_the_plcs_mode(own_plc):
 
 # -- tshark ------------------------------------------------------------------------------
 
-def _every_python_snap7_request(port: int) -> int:
-    """Each request python-snap7 makes of a PLC, answered or refused; returns how many."""
-    c = snap7.Client()
-    c.connect("127.0.0.1", 0, 1, port)
-    c.use_optimizer = False
-    calls = [
-        lambda: c.read_area(Area.MK, 0, 30, 2), lambda: c.db_read(2, 0, 8), lambda: c.read_area(Area.PE, 0, 0, 1),
-        lambda: c.read_multi_vars([{"area": Area.MK, "start": 30, "size": 2},
-                                   {"area": Area.DB, "db_number": 2, "start": 8, "size": 2}]),
-        lambda: c.write_area(Area.MK, 0, 20, bytearray(struct.pack(">i", 77))),
-        lambda: c.write_area(Area.MK, 0, 80, bytearray([0]), snap7.type.WordLen.Bit),
-        lambda: c.write_area(Area.MK, 0, 30, bytearray(2)),               # refused item: 16#03
-        lambda: c.db_read(9, 0, 2),                                        # refused item: 16#0A
-        lambda: c.read_area(Area.MK, 0, 8190, 4),                          # refused item: 16#05
-        c.get_cpu_info, c.get_order_code, c.get_cp_info, c.get_protection, c.read_szl_list,
-        *(lambda i=i, x=x: c.read_szl(i, x) for i, x in ((0x0011, 0), (0x0111, 7), (0x001C, 0), (0x011C, 5),
-                                                         (0x0131, 1), (0x0232, 4), (0x0424, 0), (0x0019, 0),
-                                                         (0x0F11, 0), (0x00A0, 0))),
-        c.get_plc_datetime, lambda: c.get_block_info(Block.DB, 2), c.list_blocks,
-        c.plc_stop, c.plc_hot_start,
-    ]
-    for call in calls:
-        try:
-            call()
-        except (S7Error, RuntimeError):
-            pass                                   # a refusal is a reply too: it must decode as well
-    c.disconnect()
-    return len(calls)
-
-
 def test_every_s7_reply_decodes_cleanly_under_wireshark(doors, nodes7):
     _tshark()
     port = doors.endpoints["s7"][1]
     with wire.capture([port]) as pcap:
-        asked = _every_python_snap7_request(port)
+        asked = wire.exercise_s7(port)
         nodes7(doors, [{"read": ["I0.0", "Q0.1", "MW30", "DB2,INT8", "DB2,REAL4", "M10.0"]},
                        {"write": "MD20", "value": 2500}, {"write": "MW30", "value": 1}])
-        with _connect(port) as sock:                # the PDU size asked for small, and a request over it
-            _iso(sock, _setup(8, 8, 32))
-            _iso(sock, s7pdu.read_job(5, [(0x02, 1, 0, 0x83, k, 0) for k in range(3)]))
     frames = wire.judge(pcap, s7=[port])
-    assert len(frames) >= asked + 5, f"only {len(frames)} S7 replies captured"
+    assert len(frames) >= asked + 3, f"only {len(frames)} S7 replies captured"
     assert [f for f in frames if f.problem] == []
     info = " ".join(f.info for f in frames)
     assert "ID=0x0424" in info and "ID=0x001c" in info and "Errorcode:[0xd402]" in info
@@ -191,27 +137,9 @@ def test_the_judge_flags_the_unrepaired_library_server():
 
 def test_every_opcua_reply_decodes_cleanly_under_wireshark(doors):
     _tshark()
-    from asyncua import Client, ua
-
     url = doors.endpoints["opcua"]
     port = int(url.rsplit(":", 1)[1].strip("/"))
-
-    async def session() -> None:
-        async with Client(url) as client:
-            node = client.get_node('ns=3;s="Steps"."Setpoint_kmh"')
-            await node.read_value()
-            await node.read_attribute(ua.AttributeIds.UserAccessLevel)
-            await client.get_node('ns=3;s="Steps"').get_children()
-            try:
-                await node.write_value(ua.DataValue(ua.Variant(3.0, ua.VariantType.Float)))
-            except ua.UaStatusCodeError:
-                pass                                # anonymous: BadUserAccessDenied, a reply all the same
-            sub = await client.create_subscription(100, None)
-            await sub.subscribe_data_change(client.get_node('ns=3;s="Counter"'))
-            await asyncio.sleep(0.5)
-            await sub.delete()
-
     with wire.capture([port]) as pcap:
-        asyncio.run(session())
+        asked = wire.exercise_opcua(url, 'ns=3;s="Counter"', 'ns=3;s="Steps"."Setpoint_kmh"')
     frames = wire.judge(pcap, opcua=[port])
-    assert len(frames) >= 8 and [f for f in frames if f.problem] == []
+    assert len(frames) >= asked and [f for f in frames if f.problem] == []
