@@ -22,7 +22,11 @@ asyncua has no per-user write rights, so two thin hooks supply them:
   operator's write on a writable tag goes to the CPU's queue (the node itself changes
   when the CPU's next image shows the value), never into the address space directly;
 - `DoorRules`, the permission ruleset, answers Write and Call with
-  BadServiceUnsupported on the lab conduit, which has no write path at all.
+  BadServiceUnsupported on the lab conduit, which has no write path at all;
+- `user_attributes`, a post-read callback, answers the attributes that depend on the
+  session's user from that user's rights: UserAccessLevel without the write bits for
+  anyone but an operator, UserWriteMask 0 (no attribute but a value is ever writable),
+  UserExecutable false on the lab conduit (where Call does not exist).
 """
 from __future__ import annotations
 
@@ -34,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from asyncua import Server, ua
+from asyncua.common.callback import CallbackType, ServerItemCallback
 from asyncua.common.utils import ServiceError
 from asyncua.crypto import cert_gen, uacrypto
 from asyncua.crypto.permission_rules import USER_TYPES, PermissionRuleset, User, UserRole
@@ -73,6 +78,8 @@ STATUS = {access.READ_ONLY: ua.StatusCodes.BadNotWritable, access.LIMITS: ua.Sta
           access.TYPE: ua.StatusCodes.BadTypeMismatch, access.ABSENT: ua.StatusCodes.BadNodeIdUnknown,
           access.ADDRESS: ua.StatusCodes.BadNotWritable, access.UNTAGGED: ua.StatusCodes.BadNotWritable}
 
+USER_ATTRIBUTES = (ua.AttributeIds.UserAccessLevel, ua.AttributeIds.UserWriteMask, ua.AttributeIds.UserExecutable)
+WRITE_BITS = ua.AccessLevel.CurrentWrite.mask | ua.AccessLevel.HistoryWrite.mask
 log = logging.getLogger(__name__)
 
 
@@ -169,6 +176,7 @@ class OpcUaDoor:
         server.set_certificate_validator(TrustList([self.state / "pki" / "trusted", *cfg.trusted], cfg.revoked,
                                                    self.state / "pki" / "rejected"))
         server.iserver.attribute_service = WriteService(server.iserver.aspace, self)
+        server.subscribe_server_callback(CallbackType.PostRead, self.user_attributes)
         await self._build()
         await server.start()
         self._follower = asyncio.get_running_loop().create_task(self.follow())
@@ -225,6 +233,28 @@ class OpcUaDoor:
                         await write(nodeid, value_attr, ua.DataValue(ua.Variant(value, vtype),
                                                                      SourceTimestamp=stamp, ServerTimestamp=now))
             await asyncio.sleep(POLL_S)
+
+    # -- the user's own rights ----------------------------------------------------
+
+    def user_attributes(self, event: ServerItemCallback, _dispatcher: Any) -> None:
+        """Rewrite, in the Read's results, each attribute that depends on the user (see the module docstring)."""
+        user = event.user
+        if user is None or user.role == UserRole.Admin:
+            return
+        operator = self.users.roles.get(user.name, OBSERVER) == OPERATOR
+        results = event.response_params
+        for k, rv in enumerate(event.request_params.NodesToRead):
+            attribute, dv = rv.AttributeId, results[k]
+            if attribute not in USER_ATTRIBUTES or dv.StatusCode is not None and not dv.StatusCode.is_good():
+                continue
+            if attribute == ua.AttributeIds.UserAccessLevel:
+                level = dv.Value.Value if operator else dv.Value.Value & ~WRITE_BITS
+                value = ua.Variant(level, ua.VariantType.Byte)
+            elif attribute == ua.AttributeIds.UserWriteMask:
+                value = ua.Variant(0, ua.VariantType.UInt32)
+            else:
+                value = ua.Variant(bool(dv.Value.Value) and not self.lab, ua.VariantType.Boolean)
+            results[k] = ua.DataValue(value)
 
     # -- writes -------------------------------------------------------------------
 
