@@ -18,6 +18,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "validate": ("discovery.cli:main", "compare measured data with the simulation and find what it misses"),
     "hmi": ("hmi.server:main", "serve the technician's HMI in the browser"),
     "replay": ("hmi.replay_server:main", "step through a recorded trace scan by scan, network by network"),
+    "opcua": ("plc.comm.trust:main", "the OPC UA door's trust list: list refused client certificates, trust them"),
     "trace": ("plc.trace_cli:main", "what a trace holds; export chosen tags to Parquet for pandas or polars"),
     "life": ("life.cli:main", "a whole test program on the suspension model, from its periodic steady state"),
     "sweep": ("life.sweep:main", "life (or a short run) over many configurations on Dask; results to Parquet"),

@@ -92,3 +92,34 @@ def test_on_the_lab_conduit_nobody_may_write(lab_doors, comm_dir):
     out = asyncio.run(_asyncua(lab_doors.endpoints["opcua"], IDENTITIES["operator"], comm_dir, 5.0))
     assert out["access"] == READ and out["user_access"] == [READ, READ]
     assert out["write"] != "Good"
+
+
+def test_one_command_trusts_a_refused_client(doors, tmp_path, capsys):
+    """A new client is refused and kept in pki/rejected; `camdrum opcua trust --rejected` lets it in."""
+    from asyncua.crypto import cert_gen, uacrypto
+    from cryptography import x509
+    from cryptography.x509.oid import ExtendedKeyUsageOID
+
+    from plc.comm.trust import main as opcua_main
+
+    key = cert_gen.generate_private_key()
+    cert = cert_gen.generate_self_signed_app_certificate(
+        key, "camdrum test newcomer", {}, [x509.UniformResourceIdentifier("urn:camdrum:test-client")],
+        [ExtendedKeyUsageOID.CLIENT_AUTH], days=30)
+    (tmp_path / "cert.der").write_bytes(uacrypto.der_from_x509(cert))
+    (tmp_path / "key.pem").write_bytes(cert_gen.dump_private_key_as_pem(key))
+
+    async def connect() -> int:
+        client = Client(doors.endpoints["opcua"])
+        await client.set_security_string(f"Basic256Sha256,SignAndEncrypt,{tmp_path / 'cert.der'},{tmp_path / 'key.pem'}")
+        client.application_uri = "urn:camdrum:test-client"
+        async with client:
+            return await client.get_node('ns=3;s="Steps"."Step_Count"').read_value()
+
+    with pytest.raises(Exception, match="BadCertificateUntrusted|BadSecurityChecksFailed|Untrusted|closed"):
+        asyncio.run(connect())
+    state = str(doors.state)
+    assert opcua_main(["rejected", "--comm-state", state]) == 0 and "newcomer" in capsys.readouterr().out
+    assert opcua_main(["trust", "--rejected", "--comm-state", state]) == 0
+    assert "newcomer" in capsys.readouterr().out
+    assert asyncio.run(connect()) == 3                 # no restart needed
