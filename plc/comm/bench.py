@@ -321,5 +321,6 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--quick", action="store_true", help="shorter runs")
     args = parser.parse_args(argv)
     logging.getLogger("asyncua").setLevel(logging.ERROR)     # its clients warn about session timeouts
+    logging.getLogger("snap7").setLevel(logging.CRITICAL)    # it logs each refusal that tshark_verdict asks for
     print_figures(measure(args.quick), args.json)
     return 0
