@@ -100,15 +100,21 @@ def test_cpu_status_follows_the_plcs_mode(own_plc):
 
 # -- tshark ------------------------------------------------------------------------------
 
-def test_every_s7_reply_decodes_cleanly_under_wireshark(doors, nodes7):
+def test_every_s7_reply_decodes_cleanly_under_wireshark(doors, request):
     _tshark()
+    try:
+        nodes7 = request.getfixturevalue("nodes7")
+    except pytest.skip.Exception:
+        nodes7 = None                              # without Node.js, python-snap7's requests alone
     port = doors.endpoints["s7"][1]
     with wire.capture([port]) as pcap:
         asked = wire.exercise_s7(port)
-        nodes7(doors, [{"read": ["I0.0", "Q0.1", "MW30", "DB2,INT8", "DB2,REAL4", "M10.0"]},
-                       {"write": "MD20", "value": 2500}, {"write": "MW30", "value": 1}])
+        if nodes7 is not None:
+            nodes7(doors, [{"read": ["I0.0", "Q0.1", "MW30", "DB2,INT8", "DB2,REAL4", "M10.0"]},
+                           {"write": "MD20", "value": 2500}, {"write": "MW30", "value": 1}])
+            asked += 3
     frames = wire.judge(pcap, s7=[port])
-    assert len(frames) >= asked + 3, f"only {len(frames)} S7 replies captured"
+    assert len(frames) >= asked, f"only {len(frames)} S7 replies captured"
     assert [f for f in frames if f.problem] == []
     info = " ".join(f.info for f in frames)
     assert "ID=0x0424" in info and "ID=0x001c" in info and "Errorcode:[0xd402]" in info
