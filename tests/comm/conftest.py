@@ -237,6 +237,16 @@ def run_node(script: str, *args: str, timeout_s: float = 45.0) -> list[dict]:
 
 
 @pytest.fixture(scope="session")
+def node_red_dir() -> Path:
+    """tests/comm/node, where Node-RED and its S7 and OPC UA nodes are installed."""
+    for package in ("node-red", "node-red-contrib-s7", "node-red-contrib-opcua"):
+        why = node_missing(package)
+        if why:
+            pytest.skip(why)
+    return NODE_DIR
+
+
+@pytest.fixture(scope="session")
 def nodes7():
     """`nodes7(servers, steps)`: run tests/comm/node/s7_client.js against `servers`' S7 door."""
     why = node_missing("nodes7")
