@@ -11,7 +11,7 @@ from snap7.datatypes import S7Area, S7WordLen
 from snap7.s7protocol import S7Protocol
 
 from plc.clock import VirtualClock
-from plc.comm import access, s7pdu
+from plc.comm import access, s7pdu, s7szl
 from plc.comm.access import AccessRules, Refused
 from plc.comm.config import CommConfig
 from plc.comm.image import ImageReader, ImageWriter
@@ -24,6 +24,37 @@ from plc.program import Program
 ELEMENTS = {S7WordLen.BYTE: 1, S7WordLen.WORD: 2, S7WordLen.INT: 2, S7WordLen.DWORD: 4,
             S7WordLen.DINT: 4, S7WordLen.REAL: 4}
 CONFIG = CommConfig.model_validate({"data_blocks": {3: {"optimised": True}}})
+
+
+# -- the system status lists, against python-snap7's client-side encoder and decoder -------
+
+@given(st.integers(0, 0xFFFF), st.integers(0, 0xFFFF))
+def test_szl_requests_parse_as_python_snap7_builds_them(szl_id, index):
+    job = s7szl.parse_userdata(S7Protocol().build_read_szl_request(szl_id, index))
+    assert (job.kind, job.group, job.subfunction) == (s7szl.REQUEST, s7szl.GROUP_CPU, s7szl.READ_SZL)
+    assert struct.unpack(">HH", job.data) == (szl_id, index)
+
+
+@given(st.binary(max_size=2000), st.integers(32, 960))
+def test_fragments_fit_the_pdu_and_join_to_the_list(data, pdu):
+    parts = s7szl.fragments(data, pdu)
+    assert b"".join(parts) == data and all(26 + len(p) <= pdu for p in parts)
+
+
+@pytest.mark.parametrize("mode", ["RUN", "STOP", "STARTUP"])
+def test_every_list_has_the_records_its_header_promises(mode):
+    status = s7szl.CPUStatus(mode, "STOP", 1_700_000_000.0)
+    for szl_id in s7szl.SUPPORTED:
+        for index in (0x0000, 0x0001, 0x0004, 0x0007):
+            found = s7szl.szl(szl_id, index, status, "PLC_1")
+            if isinstance(found, int):
+                assert found in (s7szl.INDEX_NOT_AVAILABLE, s7szl.SZL_NOT_AVAILABLE)
+                continue
+            size, count = struct.unpack(">HH", found[4:8])
+            assert struct.unpack(">HH", found[:4]) == (szl_id, index) and len(found) == 8 + size * count
+    reply = S7Protocol().parse_response(s7szl.reply(s7szl.parse_userdata(
+        S7Protocol().build_read_szl_request(0x0424, 0)), s7szl.szl(0x0424, 0, status, "PLC_1")))
+    assert reply["data"]["data"][11] & 0x0F == s7szl.MODE_CODE[mode]      # python-snap7 reads our reply back
 
 
 # -- the PDUs, against python-snap7's own client-side encoder and decoder -------------------
