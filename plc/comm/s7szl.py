@@ -97,7 +97,7 @@ def reply(job: UserData, data: bytes, sequence: int = 0, more: bool = False, err
     """The response to `job`: its group and subfunction echoed, `data` with return code OK (or the
     empty "no data" form with `error` in the parameters); `more` says another fragment follows."""
     params = struct.pack(">BBBBBBBBBBH", 0x00, 0x01, 0x12, 0x08, 0x12, RESPONSE << 4 | job.group,
-                         job.subfunction, sequence, sequence if (more or sequence) else 0, 1 if more else 0, error)
+                         job.subfunction, sequence, sequence, 1 if more else 0, error)
     body = struct.pack(">BBH", OK, OCTETS, len(data)) + data if not error else struct.pack(">BBH", NO_DATA, 0, 0)
     return struct.pack(">BBHHHH", 0x32, USERDATA, 0, job.ref, len(params), len(body)) + params + body
 
@@ -118,7 +118,7 @@ def _text(text: str, size: int) -> bytes:
     return text.encode("ascii", "replace")[:size].ljust(size, b"\x00")
 
 
-def _module_records(status: CPUStatus) -> dict[int, bytes]:
+def _module_records() -> dict[int, bytes]:
     """SZL 16#0011 records, 28 bytes each: index, MlfB (20), BGTyp, Ausbg, Ausbe."""
     mlfb = ORDER_NUMBER.ljust(20).encode()           # real CPUs pad the order number with a space
     major, minor, patch = FIRMWARE
@@ -196,7 +196,7 @@ def _records(szl_id: int, index: int, status: CPUStatus, name: str) -> tuple[int
     if szl_id == 0x0000:
         return 2, [struct.pack(">H", i) for i in SUPPORTED]
     if szl_id in (0x0011, 0x0111):
-        modules = _module_records(status)
+        modules = _module_records()
         if szl_id == 0x0011:
             return 28, list(modules.values())
         return (28, [modules[index]]) if index in modules else INDEX_NOT_AVAILABLE
