@@ -12,7 +12,7 @@
    asyncua subscriber at 100 ms sampling and publishing is told (goal <= one cycle + the
    sampling interval, 110 ms).
 4. `tshark_malformed`: replies that Wireshark's dissectors call malformed or unknown, over a
-   loopback capture of every request the doors support (`wire.exercise_s7`, python-snap7;
+   loopback capture (on the round trips' doors, after them) of every request the doors support (`wire.exercise_s7`, python-snap7;
    `wire.exercise_opcua`, asyncua) out of `tshark_replies` (goal 0); null, with
    `tshark_note` saying why, where dumpcap or tshark cannot run.
 """
@@ -163,9 +163,11 @@ def round_trips(state: Path, reads: int) -> dict[str, Any]:
         c.disconnect()
         secure = asyncio.run(_opcua_reads(servers.endpoints["opcua"], reads, cert, key))
         plain = asyncio.run(_opcua_reads(servers.endpoints["opcua"], reads, None, None))
+        tag = next(t.name for t in cpu.tags.tags.values() if t.address.startswith("%M"))
+        verdict = tshark_verdict(servers, f'ns=3;s="{tag}"')
     return {"s7_read_100B_ms_p50": round(statistics.median(s7), 3), "s7_read_100B_ms_p99": round(_p(s7, 0.99), 3),
             "opcua_read_ms_p50": round(statistics.median(secure), 3),
-            "opcua_read_ms_p50_none": round(statistics.median(plain), 3), "round_trips": reads}
+            "opcua_read_ms_p50_none": round(statistics.median(plain), 3), "round_trips": reads, **verdict}
 
 
 async def _opcua_reads(url: str, reads: int, cert: Path | None, key: Path | None) -> list[float]:
@@ -284,21 +286,17 @@ def _client_certificate(state: Path) -> tuple[Path, Path]:
 
 # -- 4. Wireshark's verdict ----------------------------------------------------------------
 
-def tshark_verdict(state: Path) -> dict[str, Any]:
+def tshark_verdict(servers: CommServers, node: str) -> dict[str, Any]:
+    """Every supported request to `servers`, captured, and what Wireshark says of the replies."""
     why = wire.unavailable()
     if why:
         return {"tshark_malformed": None, "tshark_replies": 0, "tshark_note": why}
-    cpu = CPU(synthetic_program(), synthetic_tags(), MemoryIO(), RealClock(), CPUConfig(min_cycle_ms=10))
-    with CommServers(cpu, CommConfig.model_validate(BENCH_CONFIG), s7=("127.0.0.1", 0), opcua=("127.0.0.1", 0),
-                     state=state) as servers, _Runner(cpu):
-        s7, url = servers.endpoints["s7"][1], servers.endpoints["opcua"]
-        ua = int(url.rsplit(":", 1)[1].strip("/"))
-        tag = next(t.name for t in cpu.tags.tags.values() if t.address.startswith("%M"))
-        node = f'ns=3;s="{tag}"'
-        with wire.capture([s7, ua]) as pcap:
-            wire.exercise_s7(s7)
-            wire.exercise_opcua(url, node, node)
-        frames = wire.judge(pcap, s7=[s7], opcua=[ua])
+    s7, url = servers.endpoints["s7"][1], servers.endpoints["opcua"]
+    ua = int(url.rsplit(":", 1)[1].strip("/"))
+    with wire.capture([s7, ua]) as pcap:
+        wire.exercise_s7(s7)
+        wire.exercise_opcua(url, node, node)
+    frames = wire.judge(pcap, s7=[s7], opcua=[ua])
     return {"tshark_malformed": sum(f.problem for f in frames), "tshark_replies": len(frames),
             "tshark_problems": [f"{f.number}: {f.info} {f.expert}".strip() for f in frames if f.problem][:10]}
 
@@ -308,8 +306,7 @@ def measure(quick: bool = False) -> dict[str, Any]:
         state = Path(tmp)
         result = {**round_trips(state, 200 if quick else 1000),
                   **subscription_latency(state, 4 if quick else 15),
-                  **scan_cost(state, 2000 if quick else 10000, 3 if quick else 8),
-                  **tshark_verdict(state)}
+                  **scan_cost(state, 2000 if quick else 10000, 3 if quick else 8)}
     result["targets"] = TARGETS
     result["targets_met"] = {k: result[k] is not None and result[k] <= v for k, v in TARGETS.items()}
     return result
