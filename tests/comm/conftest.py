@@ -206,6 +206,17 @@ def closed_doors(plc, comm_dir):
     servers.stop()
 
 
+@pytest.fixture
+def own_plc(tmp_path):
+    """A PLC of its own, which the test may stop, with an S7 door on the defaults (PUT/GET off)."""
+    live = _live_plc()
+    live.start()
+    servers = _doors(live, CommConfig(), tmp_path, s7=("127.0.0.1", 0))
+    yield live, servers
+    servers.stop()
+    live.stop()
+
+
 # -- Node.js peers --------------------------------------------------------------------
 
 def node_missing(package: str) -> str | None:
@@ -223,6 +234,16 @@ def run_node(script: str, *args: str, timeout_s: float = 45.0) -> list[dict]:
     lines = [json.loads(line) for line in done.stdout.splitlines() if line.startswith("{")]
     assert lines, f"{script} printed nothing (exit {done.returncode}): {done.stderr[-2000:]}"
     return lines
+
+
+@pytest.fixture(scope="session")
+def node_red_dir() -> Path:
+    """tests/comm/node, where Node-RED and its S7 and OPC UA nodes are installed."""
+    for package in ("node-red", "node-red-contrib-s7", "node-red-contrib-opcua"):
+        why = node_missing(package)
+        if why:
+            pytest.skip(why)
+    return NODE_DIR
 
 
 @pytest.fixture(scope="session")
