@@ -33,6 +33,8 @@ class Occurrence:
     went_ns: int | None = None
     acked_by: str | None = None
     acked_ns: int | None = None
+    detail: Any = None
+    """The alarm's `detail` value when it came (which thermometer tripped, its reading and limit)."""
 
     @property
     def active(self) -> bool:
@@ -72,7 +74,8 @@ class AlarmMonitor:
         rec.setdefault("class", a.alarm_class)
         t = rec.get("t_ns", 0)
         if event == "came":
-            self._current[a.id] = Occurrence(a.id, a.alarm_class, a.text, a.text_en, a.needs_ack, t)
+            self._current[a.id] = Occurrence(a.id, a.alarm_class, a.text, a.text_en, a.needs_ack, t,
+                                             detail=rec.get("detail"))
         elif event == "went" and a.id in self._current:
             self._current[a.id].went_ns = t
         elif event == "acknowledged" and a.id in self._current:
@@ -86,8 +89,9 @@ class AlarmMonitor:
         self._apply(rec)
         return rec
 
-    def update(self, values: dict[str, Any]) -> list[dict]:
-        """Compare the alarm tags in `values` with the known state; record and return what came and went."""
+    def update(self, values: dict[str, Any], current: dict[str, Any] | None = None) -> list[dict]:
+        """Compare the alarm tags in `values` (the changes) with the known state; record and return what came
+        and went. `current`: every value now, for the details an alarm keeps when it comes."""
         events = []
         for a in self.alarms:
             if a.tag not in values:
@@ -95,7 +99,8 @@ class AlarmMonitor:
             on = a.condition.holds(values[a.tag])
             occ = self._current.get(a.id)
             if on and (occ is None or not occ.active):
-                events.append(self._record(a, "came"))
+                detail = (current or values).get(a.detail) if a.detail else None
+                events.append(self._record(a, "came", **({"detail": detail} if detail is not None else {})))
             elif not on and occ is not None and occ.active:
                 events.append(self._record(a, "went"))
         return events

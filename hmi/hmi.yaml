@@ -35,18 +35,19 @@ alarms:
   - id: temperature_stop
     when: Stop_Temperature == true
     class: fault
-    text: "Temperaturstopp: en aktiv termometer är utanför sitt intervall"
-    text_en: "Temperature stop: an active thermometer is outside its interval"
+    text: "Temperaturstopp"
+    text_en: "Temperature stop"
+    detail: Temp_Trip
   - id: thermocouple_fault
     when: Stop_TC_Fault == true
     class: fault
     text: "Termoelementfel: trådbrott eller orimligt värde på en aktiv termometer"
     text_en: "Thermocouple fault: broken wire or impossible reading on an active thermometer"
   - id: start_refused
-    when: Start_Refused == true
+    when: Start_Blocked == true
     class: warning
-    text: "Start vägrad: ett stoppvillkor står kvar eller frekvensomriktaren sa nej"
-    text_en: "Start refused: a stop condition stands, or the drive said no"
+    text: "Start vägrad: ett stoppvillkor står kvar (går av sig självt när orsaken är borta)"
+    text_en: "Start refused: a stop condition stands (clears itself once the cause is gone)"
   - id: count_limit
     when: Count_Limit_Reached == true
     class: info

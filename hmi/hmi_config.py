@@ -11,6 +11,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from hmi.conditions import Condition
+from hmi.run_state import DERIVED
 
 from plc.yamlfile import YamlDoc
 
@@ -35,6 +36,8 @@ class AlarmDef(_Model):
     """Faults (red) and warnings (yellow) wait for an acknowledgement; information does not."""
     text: str = Field(description="the text on the bench (Swedish)")
     text_en: str
+    detail: str | None = Field(None, description="a value (tag or derived) kept with the alarm when it comes, "
+                                                 "e.g. Temp_Trip: which thermometer, its reading and limit")
 
     _when = field_validator("when")(_condition)
 
@@ -121,7 +124,9 @@ def load_hmi_config(path: str | Path, tag_names: set[str]) -> HmiConfig:
             named += [(("press_checks", button, "refused"), Condition.parse(check.refused).tag)]
         named += [(("press_checks", button, "because", i), Condition.parse(b.when).tag)
                   for i, b in enumerate(check.because)]
+    named += [(("alarms", i, "detail"), a.detail) for i, a in enumerate(cfg.alarms) if a.detail]
+    known = set(tag_names) | set(DERIVED)      # the run state is pushed like a tag
     for loc, tag in named:
-        if tag not in tag_names:
+        if tag not in known:
             raise doc.error(loc, f"tag {tag!r} is not in the tag table", ".".join(map(str, loc)))
     return cfg

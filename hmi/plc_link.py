@@ -11,6 +11,8 @@ import threading
 import time
 from typing import Any, Callable, Protocol, Sequence
 
+from networks.program_file import step_table
+
 
 class ReadOnlyLink(PermissionError):
     """This link has no write path."""
@@ -33,6 +35,13 @@ class PlcLink(Protocol):
 
     def write(self, name: str, value: Any) -> None:
         """Queue a write, applied at the start of the PLC's next cycle."""
+        ...
+
+    def load_program(self, program: Any) -> None:
+        """Download a test program into the step table (a recipe), all in the PLC's next cycle.
+
+        The tags are read-only for a plain write; only the server's program path, which
+        checks the role and that the drum stands still, comes here."""
         ...
 
     def start(self) -> None: ...
@@ -97,6 +106,11 @@ class MemoryLink:
                 self._logic(self.values)
             self._scans += 1
 
+    def load_program(self, program: Any) -> None:
+        with self._lock:
+            self._pending.extend(step_table(program).items())
+            self.program = program
+
     def set(self, name: str, value: Any) -> None:
         """The 'program' changes a tag (a test's way to move a live value)."""
         with self._lock:
@@ -139,6 +153,12 @@ class SessionLink:
     def write(self, name: str, value: Any) -> None:
         self.session.cpu.queue_write(name, value)
 
+    def load_program(self, program: Any) -> None:
+        # a watch-table modify: applied together at the start of one cycle, past the HMI access check
+        for tag, value in step_table(program).items():
+            self.session.cpu.modify(tag, value)
+        self.program = program
+
     def start(self) -> None:
         self._thread = threading.Thread(target=self.session.run_forever, args=(self._stop,),
                                         name="soft-plc", daemon=True)
@@ -175,6 +195,9 @@ class TraceLink:
         return self._index()
 
     def write(self, name: str, value: Any) -> None:
+        raise ReadOnlyLink("a trace playback has no write path")
+
+    def load_program(self, program: Any) -> None:
         raise ReadOnlyLink("a trace playback has no write path")
 
     def start(self) -> None:

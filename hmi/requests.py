@@ -8,7 +8,7 @@ deep inside the server.
 from __future__ import annotations
 
 import json
-from typing import Annotated, Literal, TypeVar
+from typing import Any, Annotated, Literal, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictFloat, StrictInt, StrictStr, ValidationError
 
@@ -46,6 +46,18 @@ class PressBody(_Body):
 class AckBody(_Body):
     alarm: Name
     """An alarm id, or "all"."""
+
+
+class ChooseBody(_Body):
+    id: Name
+    """A library program's id (`shipped:demo`, `lab:front-fork-b`)."""
+
+
+class SaveBody(_Body):
+    id: Name | None = None
+    """The lab program this is a new version of; None: a new program (a copy)."""
+    program: dict[str, Any]
+    """Checked field by field by `hmi.programs.check_program`, which names what is wrong."""
 
 
 class WsMessage(_Body):

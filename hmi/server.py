@@ -40,7 +40,10 @@ from hmi.logbook import AppendLog
 from hmi.ladder_view import add_live_routes
 from hmi.panel import panel, program_info
 from hmi.plc_link import ChangeFeed, PlcLink
-from hmi.requests import AckBody, BadRequest, LoginBody, PressBody, WriteBody, WsMessage, parse
+from hmi.programs import Entry, ProgramLibrary, ProgramRefused
+from hmi.requests import (AckBody, BadRequest, ChooseBody, LoginBody, PressBody, SaveBody, WriteBody, WsMessage,
+                          parse)
+from hmi.run_state import RunState
 from hmi.sessions import Session, SessionTable
 from hmi.texts import DEFAULT_PATH as DEFAULT_TEXTS, Texts, load_texts
 from hmi.throttle import LoginLimiter, WriteLimiter
@@ -61,6 +64,8 @@ PRESS_SCANS = 2
 HOUSEKEEPING_S = 30.0
 """How often idle sessions are dropped and the counts of suppressed log records written."""
 MAX_BODY = 16 * 1024
+PROGRAM_TAGS = frozenset({"Count_Limit"})
+"""Writable tags that belong to the loaded test program: changed only through the library."""
 
 
 @dataclass
@@ -102,6 +107,13 @@ class HmiServer:
         self.sockets: dict[web.WebSocketResponse, str] = {}
         """Open pages and the session token each belongs to."""
         self._pairs = {p.lower: p for p in self.config.limit_pairs} | {p.upper: p for p in self.config.limit_pairs}
+        self.library = ProgramLibrary(self.state_dir / "programs", self.wall_clock)
+        self.run_state = RunState()
+        self.derived: dict[str, Any] = {}
+        """The run state and what stopped the bench, derived from the PLC's values (`hmi.run_state`)."""
+        self.loaded_id = next((e.id for e in self.library.entries() if e.program == self.link.program), None)
+        self.pending: Entry | None = None
+        """A program chosen while the drum turns: loaded once it stands still."""
 
     @property
     def can_write(self) -> bool:
@@ -114,26 +126,33 @@ class HmiServer:
     # -- the one write path -------------------------------------------------------
 
     def refuse(self, session: Session | None, remote: str, via: str, tag: Any, raw: Any,
-               why: tuple[int, str]) -> dict:
-        status, message = why
+               why: tuple) -> dict:
+        """`why`: (HTTP status, message) or (status, message, {sv, en}: the words for the panel)."""
+        status, message, *say = why
         self.refusals.record(("refused", remote), {
             "t_ns": self.wall_clock(), "user": session.user if session else None,
             "role": session.role.value if session else None, "remote": remote, "via": via, "tag": tag,
             "requested": raw, "result": "refused", "status": status, "reason": message})
-        return {"ok": False, "status": status, "message": clip(message)}
+        out = {"ok": False, "status": status, "message": clip(message)}
+        return out | {"say": say[0]} if say else out
 
-    def _gate(self, session: Session | None, csrf: Any, remote: str) -> tuple[int, str] | None:
-        """Why this client may not write anything now (HTTP status, message), or None if it may."""
+    def _gate(self, session: Session | None, csrf: Any, remote: str) -> tuple | None:
+        """Why this client may not write anything now (HTTP status, message, {sv, en}), or None if it may."""
         if not self.can_write:
-            return 403, "this HMI is a read-only view"
+            return 403, "this HMI is a read-only view", {"sv": "Den här panelen är bara en vy", "en": "This panel is a read-only view"}
         if not self.write_rate.allow(session.token if session else f"addr:{remote}"):
-            return 429, f"too many writes: at most {self.write_rate.rate:g} a second"
+            return (429, f"too many writes: at most {self.write_rate.rate:g} a second",
+                    {"sv": f"För många ändringar: högst {self.write_rate.rate:g} i sekunden",
+                     "en": f"Too many changes: at most {self.write_rate.rate:g} a second"})
         if session is None:
-            return 401, "not logged in"
-        if session.role is not Role.operator:
-            return 403, f"user {session.user} is a {session.role.value}: read-only"
+            return 401, "not logged in", {"sv": "Inte inloggad", "en": "Not logged in"}
+        if not session.role.operates:
+            return (403, f"user {session.user} is a {session.role.value}: read-only",
+                    {"sv": f"{session.user} är betraktare och kan inte ändra något",
+                     "en": f"{session.user} is a viewer and cannot change anything"})
         if not session.csrf_ok(csrf):
-            return 403, "stale or missing CSRF token: reload the page"
+            return (403, "stale or missing CSRF token: reload the page",
+                    {"sv": "Sidan är för gammal: ladda om den", "en": "The page is stale: reload it"})
         return None
 
     def check_write(self, session: Session | None, csrf: Any, tag: Any, remote: str = "?") -> tuple[int, str] | None:
@@ -145,6 +164,10 @@ class HmiServer:
             return 404, f"unknown tag {clip(tag, 40)!r}"
         if not writable(self.tags[tag]):
             return 403, f"{tag} is read-only"
+        if tag in PROGRAM_TAGS:
+            return (409, f"{tag} belongs to the test program: choose or edit a program in the library",
+                    {"sv": "Varvgränsen hör till programmet: ändra den i programbiblioteket",
+                     "en": "The count limit belongs to the program: change it in the program library"})
         return None
 
     def write(self, session: Session | None, csrf: Any, tag: Any, raw: Any, remote: str, via: str) -> dict:
@@ -220,23 +243,105 @@ class HmiServer:
             await self.broadcast({"type": "alarms", "events": records, "standing": self.alarms.standing()})
         return {"ok": True, "status": 200, "message": f"{len(records)} acknowledged", "acknowledged": len(records)}
 
+    # -- the program library ------------------------------------------------------
+
+    def library_state(self) -> dict:
+        return {"programs": [e.as_dict() for e in self.library.entries()], "loaded": self.loaded_id,
+                "pending": self.pending.id if self.pending else None,
+                "program": program_info(self.link.program)}
+
+    def _still(self) -> bool:
+        """The drum stands and the program is not active: a program may be loaded."""
+        values = self.feed.current or self.link.read_all()
+        return self.derived.get("Bench_State", "stopped") not in ("running", "stopping") and \
+            not values.get("Program_Active") and abs(values.get("Drive_Output_Hz") or 0.0) <= 0.2
+
+    def _load(self, entry: Entry) -> None:
+        self.link.load_program(entry.program)
+        self.loaded_id, self.pending = entry.id, None
+
+    async def choose(self, session: Session | None, csrf: Any, program_id: Any, remote: str, via: str) -> dict:
+        """Load a library program into the PLC now, or, while the drum turns, once it stands still."""
+        why = self._gate(session, csrf, remote)
+        if why:
+            return self.refuse(session, remote, via, None, {"choose": program_id}, why)
+        try:
+            entry = self.library.get(program_id)
+        except KeyError as exc:
+            return self.refuse(session, remote, via, None, {"choose": program_id}, (404, str(exc.args[0])))
+        result = self._queue_or_load(entry)
+        self.audit.append({"t_ns": self.wall_clock(), "user": session.user, "role": session.role.value,
+                           "remote": remote, "via": via, "program": entry.id, "version": entry.version,
+                           "result": "written", "outcome": result["outcome"]})
+        await self.broadcast({"type": "library", **self.library_state()})
+        return result
+
+    def _queue_or_load(self, entry: Entry) -> dict:
+        name = entry.program.name
+        if self._still():
+            self._load(entry)
+            return {"ok": True, "status": 200, "outcome": "loaded", "message": f"loaded {name}",
+                    "say": {"sv": f"Laddat: {name}", "en": f"Loaded: {name}"}}
+        self.pending = entry
+        return {"ok": True, "status": 202, "outcome": "pending", "message": f"{name} waits for a stop",
+                "say": {"sv": f"Väntar på stopp: {name} laddas när trumman står still",
+                        "en": f"Waiting for a stop: {name} is loaded once the drum stands still"}}
+
+    async def save_program(self, session: Session | None, csrf: Any, program_id: Any, data: Any,
+                           remote: str, via: str) -> dict:
+        """An engineer's save: checked field by field, then a new version (or a new program)."""
+        why = self._gate(session, csrf, remote)
+        if why is None and session.role is not Role.engineer:
+            why = (403, f"user {session.user} is an {session.role.value}: only an engineer edits programs",
+                   {"sv": "Bara en ingenjör kan ändra program", "en": "Only an engineer can change programs"})
+        if why:
+            return self.refuse(session, remote, via, None, {"save": program_id}, why)
+        try:
+            entry = self.library.save(data, session.user, program_id)
+        except ProgramRefused as exc:
+            refused = self.refuse(session, remote, via, None, {"save": program_id}, (
+                422, str(exc), {"sv": "; ".join(e["sv"] for e in exc.errors), "en": "; ".join(e["en"] for e in exc.errors)}))
+            return refused | {"errors": exc.errors}
+        except KeyError as exc:
+            return self.refuse(session, remote, via, None, {"save": program_id}, (404, str(exc.args[0])))
+        self.audit.append({"t_ns": self.wall_clock(), "user": session.user, "role": session.role.value,
+                           "remote": remote, "via": via, "saved": entry.id, "version": entry.version,
+                           "result": "written"})
+        result = {"ok": True, "status": 200, "outcome": "saved", "id": entry.id, "version": entry.version,
+                  "message": f"saved {entry.id} version {entry.version}",
+                  "say": {"sv": f"Sparat: {entry.program.name}, version {entry.version}",
+                          "en": f"Saved: {entry.program.name}, version {entry.version}"}}
+        if entry.id == self.loaded_id or (self.pending and entry.id == self.pending.id):
+            loaded = self._queue_or_load(entry)     # the loaded program changes only while the drum stands
+            result |= {"outcome": loaded["outcome"],
+                       "say": {k: result["say"][k] + ". " + loaded["say"][k] for k in ("sv", "en")}}
+        await self.broadcast({"type": "library", **self.library_state()})
+        return result
+
     # -- pushing ------------------------------------------------------------------
 
     def hello(self, session: Session) -> dict:
         return {"type": "hello", "user": session.user, "role": session.role.value,
-                "can_write": self.can_write and session.role is Role.operator,
-                "values": self.feed.current, "trends": self.trends.snapshot(),
+                "can_write": self.can_write and session.role.operates,
+                "values": self.feed.current | self.derived, "trends": self.trends.snapshot(),
+                "library": self.library_state(),
                 "alarms": {"standing": self.alarms.standing(), "history": self.alarms.history()}}
 
     def sample(self) -> list[dict]:
         """One push: the changed values, a trend sample, and alarm transitions."""
         changed = self.feed.poll()
+        derived = self.run_state.derive(self.feed.current)
+        changed |= {k: v for k, v in derived.items() if self.derived.get(k, ...) != v}
+        self.derived = derived
         now = self.wall_clock()
         out = [{"type": "values", "t_ns": now, "values": changed}] if changed else []
         out.append({"type": "trend", **self.trends.add(now, self.feed.current)})
-        events = self.alarms.update(changed)
+        events = self.alarms.update(changed, self.feed.current | derived)
         if events:
             out.append({"type": "alarms", "events": events, "standing": self.alarms.standing()})
+        if self.pending is not None and self._still():
+            self._load(self.pending)
+            out.append({"type": "library", **self.library_state()})
         return out
 
     async def broadcast(self, message: dict) -> None:
@@ -380,14 +485,20 @@ def make_app(hmi: HmiServer) -> web.Application:
         if s is None:
             return not_logged_in()
         return web.json_response({"ok": True, "user": s.user, "role": s.role.value, "csrf": s.csrf,
-                                  "lab": hmi.lab, "can_write": hmi.can_write and s.role is Role.operator})
+                                  "lab": hmi.lab, "can_write": hmi.can_write and s.role.operates,
+                                  "can_edit": hmi.can_write and s.role is Role.engineer})
 
     async def panel_route(request: web.Request) -> web.Response:
         s = _session(request)
         if s is None:
             return not_logged_in()
         return web.json_response(panel(hmi.link.tags, hmi.config, hmi.texts, program_info(hmi.link.program),
-                                       hmi.can_write and s.role is Role.operator, PUSH_PERIOD_S))
+                                       hmi.can_write and s.role.operates, PUSH_PERIOD_S))
+
+    async def library_route(request: web.Request) -> web.Response:
+        if _session(request) is None:
+            return not_logged_in()
+        return web.json_response(hmi.library_state())
 
     async def alarms_route(request: web.Request) -> web.Response:
         if _session(request) is None:
@@ -442,6 +553,7 @@ def make_app(hmi: HmiServer) -> web.Application:
     app.router.add_get("/api/session", session_info)
     app.router.add_get("/api/panel", panel_route)
     app.router.add_get("/api/alarms", alarms_route)
+    app.router.add_get("/api/programs", library_route)
     app.router.add_get("/ws", websocket)
     add_live_routes(app, hmi.link, _session, STATIC)
     if hmi.can_write:
@@ -451,6 +563,10 @@ def make_app(hmi: HmiServer) -> web.Application:
             PressBody, lambda s, csrf, body, remote: hmi.press(s, csrf, body.tag, remote, "http")))
         app.router.add_post("/api/ack", write_route(
             AckBody, lambda s, csrf, body, remote: hmi.acknowledge(s, csrf, body.alarm, remote, "http")))
+        app.router.add_post("/api/programs/choose", write_route(
+            ChooseBody, lambda s, csrf, body, remote: hmi.choose(s, csrf, body.id, remote, "http")))
+        app.router.add_post("/api/programs/save", write_route(
+            SaveBody, lambda s, csrf, body, remote: hmi.save_program(s, csrf, body.id, body.program, remote, "http")))
     app.router.add_static("/static", STATIC, show_index=False)
 
     async def lifecycle(app: web.Application):

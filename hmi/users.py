@@ -25,7 +25,14 @@ class Role(str, Enum):
     viewer = "viewer"
     """Reads every screen; cannot press a button or write a value (the lab)."""
     operator = "operator"
-    """Buttons and value entry, within the tag table's access and limits."""
+    """Buttons and value entry, within the tag table's access and limits; chooses and starts programs."""
+    engineer = "engineer"
+    """An operator who also edits, copies and saves the test programs of the library."""
+
+    @property
+    def operates(self) -> bool:
+        """May press buttons, enter values, acknowledge alarms and choose programs."""
+        return self in (Role.operator, Role.engineer)
 
 
 class User(BaseModel):

@@ -36,7 +36,7 @@ from networks.n27_thermocouple_faults import ThermocoupleFaults
 from networks.n28_cooling_control import CoolingControl
 from networks.n29_cooling_relays import CoolingRelays
 from networks.n30_drive_supervision import DriveSupervision
-from networks.program_file import MAX_STEPS, TestProgram, preset_number
+from networks.program_file import TestProgram, step_table
 
 
 def tags_path():
@@ -71,13 +71,8 @@ class LoadTestProgram(Network):
         self.program, self.drive = program, drive
 
     def run(self, s) -> None:
-        steps = self.program.steps
-        for i in range(MAX_STEPS):
-            s[f"Step{i + 1}_Preset"] = preset_number(steps[i].speed_kmh) if i < len(steps) else 0
-            s[f"Step{i + 1}_Rotations"] = steps[i].rotations if i < len(steps) else 0
-        s["Steps_In_Program"] = len(steps)
-        s["Cycles_In_Program"] = self.program.cycles
-        s["Count_Limit"] = self.program.count_limit
+        for tag, value in step_table(self.program).items():
+            s[tag] = value
         for k, (param, hz) in enumerate(zip(self.drive.presets, self.drive.profile.limits.presets_hz), start=1):
             # What the drive holds: its factory preset at the register's resolution.
             stored = param.field.decode(param.field.encode(hz)) if param is not None else hz

@@ -75,6 +75,18 @@ class TestProgram(BaseModel):
         return self.cycles * sum(s.rotations for s in self.steps)
 
 
+def step_table(program: TestProgram) -> dict[str, int]:
+    """The program as the PLC holds it: DB2's step table (preset number, rotations; unused steps 0),
+    the steps in it, the passes and the count limit (the tags `LoadTestProgram` and an HMI download write)."""
+    steps = program.steps
+    table: dict[str, int] = {}
+    for i in range(MAX_STEPS):
+        table[f"Step{i + 1}_Preset"] = preset_number(steps[i].speed_kmh) if i < len(steps) else 0
+        table[f"Step{i + 1}_Rotations"] = steps[i].rotations if i < len(steps) else 0
+    return table | {"Steps_In_Program": len(steps), "Cycles_In_Program": program.cycles,
+                    "Count_Limit": program.count_limit}
+
+
 class ProgramFileError(ConfigError):
     """A test program file that does not validate: names the file, line and field."""
 
