@@ -13,6 +13,7 @@ alarms:
     text: "Fel i frekvensomriktaren: den vägrade ett kommando; återställs med Initiering"
     text_en: "Drive fault: the drive refused a command; reset it with Initialise"
   - id: write_fault
+    screen: program
     when: Stop_Write_Fault == true
     class: fault
     text: "Skrivfel: frekvensomriktaren tog inte emot ett kommando under körning; den har stoppats"
@@ -33,22 +34,26 @@ alarms:
     text: "Omriktaren ger ingen utfrekvens fast den ska köra; programmet har stoppats"
     text_en: "The drive gives no output frequency while it should run; the program has been stopped"
   - id: temperature_stop
+    screen: temperature
     when: Stop_Temperature == true
     class: fault
     text: "Temperaturstopp"
     text_en: "Temperature stop"
     detail: Temp_Trip
   - id: thermocouple_fault
+    screen: temperature
     when: Stop_TC_Fault == true
     class: fault
     text: "Termoelementfel: trådbrott eller orimligt värde på en aktiv termometer"
     text_en: "Thermocouple fault: broken wire or impossible reading on an active thermometer"
   - id: start_refused
+    screen: program
     when: Start_Blocked == true
     class: warning
     text: "Start vägrad: ett stoppvillkor står kvar (går av sig självt när orsaken är borta)"
     text_en: "Start refused: a stop condition stands (clears itself once the cause is gone)"
   - id: count_limit
+    screen: program
     when: Count_Limit_Reached == true
     class: info
     text: "Varvgräns nådd: programmet är klart"

@@ -36,6 +36,8 @@ class AlarmDef(_Model):
     """Faults (red) and warnings (yellow) wait for an acknowledgement; information does not."""
     text: str = Field(description="the text on the bench (Swedish)")
     text_en: str
+    screen: Literal["overview", "root", "program", "temperature", "cooling", "velocity", "trend"] = Field(
+        "root", description="the screen that shows what raised it: the alarm's jump goes there")
     detail: str | None = Field(None, description="a value (tag or derived) kept with the alarm when it comes, "
                                                  "e.g. Temp_Trip: which thermometer, its reading and limit")
 

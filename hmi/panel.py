@@ -36,6 +36,7 @@ def panel(tags: Sequence[Any], config: HmiConfig, texts: Texts, program: dict | 
         "program": program,
         "can_write": can_write,
         "limit_pairs": [p.model_dump() for p in config.limit_pairs],
+        "alarm_screens": {a.id: a.screen for a in config.alarms},
         "preset_speeds_kmh": list(PRESET_SPEEDS_KMH),
         "constants": {"kmh_per_drum_hz": KMH_PER_DRUM_HZ, "supply_hz_per_drum_hz": SUPPLY_HZ_PER_DRUM_HZ},
         "trends": {"speed": config.trends.speed, "temperatures": config.trends.temperatures,

@@ -1,11 +1,12 @@
 # The panel's texts, Swedish as on the bench and English behind the language switch.
 # ui: labels of the screens; lists: a tag's code shown as text; info: the i button per screen.
 ui:
+  nav.overview: {sv: Översikt, en: Overview}
   nav.root: {sv: Start, en: Home}
   nav.program: {sv: Program, en: Program}
-  nav.temperature: {sv: Temperatur, en: Temperature}
+  nav.temperature: {sv: Temp, en: Temp}
   nav.cooling: {sv: Kylning, en: Cooling}
-  nav.velocity: {sv: Hastighet, en: Velocity}
+  nav.velocity: {sv: Hastighet, en: Speed}
   nav.trend: {sv: Trend, en: Trend}
   nav.alarms: {sv: Larm, en: Alarms}
   info.button: {sv: Information om bilden, en: About this screen}
@@ -16,6 +17,7 @@ ui:
   conn.none: {sv: "Ingen förbindelse med HMI-servern", en: "No connection to the HMI server"}
   role.operator: {sv: operatör, en: operator}
   role.viewer: {sv: betraktare, en: viewer}
+  role.engineer: {sv: ingenjör, en: engineer}
   role.lab: {sv: "labb (endast läsning)", en: "lab (read-only)"}
   switch.on: {sv: På, en: "On"}
   switch.off: {sv: Av, en: "Off"}
@@ -24,13 +26,47 @@ ui:
   go.cooling: {sv: "Kylning ›", en: "Cooling ›"}
   go.temperature: {sv: "Temperatur ›", en: "Temperature ›"}
   go.velocity: {sv: "Hastighet ›", en: "Velocity ›"}
+  go.library: {sv: "Välj program ›", en: "Choose program ›"}
+
+  state.running: {sv: Kör, en: Running}
+  state.stopping: {sv: Stoppar, en: Stopping}
+  state.stopped: {sv: Stoppad, en: Stopped}
+  state.refused: {sv: Vägrad, en: Refused}
+  state.fault: {sv: Fel, en: Fault}
+  trip.upper: {sv: "{tc} {value} °C över övre gräns {limit} °C", en: "{tc} {value} °C above its upper limit {limit} °C"}
+  trip.lower: {sv: "{tc} {value} °C under undre gräns {limit} °C", en: "{tc} {value} °C below its lower limit {limit} °C"}
+
+  ov.program: {sv: Program, en: Program}
+  ov.step: {sv: Steg, en: Step}
+  ov.left: {sv: Kvar till mål, en: Left to the goal}
+  ov.alarms: {sv: Larm, en: Alarms}
+
+  lib.title: {sv: Programbibliotek, en: Program library}
+  lib.new: {sv: Nytt program, en: New program}
+  lib.edit: {sv: Redigera, en: Edit}
+  lib.shipped: {sv: levererat, en: shipped}
+  lib.version: {sv: "version {version}, {user} {when}", en: "version {version}, {user} {when}"}
+  lib.steps: {sv: "{n} steg", en: "{n} steps"}
+  lib.pending: {sv: "Väntar på stopp: {name} laddas när trumman står still", en: "Waiting for a stop: {name} is loaded once the drum stands still"}
+  ed.name: {sv: Namn, en: Name}
+  ed.cycles: {sv: Varv i listan, en: Passes}
+  ed.count_limit: {sv: Varvgräns, en: Count limit}
+  ed.sum: {sv: summan, en: the total}
+  ed.add: {sv: "+ Steg", en: "+ Step"}
+  ed.remove: {sv: "− Steg", en: "− Step"}
+  ed.cancel: {sv: Avbryt, en: Cancel}
+  ed.save: {sv: Spara, en: Save}
+  ed.save_copy: {sv: Spara som nytt, en: Save as new}
+  ed.copy_of: {sv: "{name} (kopia)", en: "{name} (copy)"}
+  ed.step_speed: {sv: "Steg {n}, hastighet", en: "Step {n}, speed"}
+  ed.step_rotations: {sv: "Steg {n}, varv", en: "Step {n}, rotations"}
 
   root.init: {sv: Initiering, en: Initialise}
   root.bus: {sv: Bussläge, en: Bus mode}
   root.program: {sv: Program, en: Program}
   root.program_mode: {sv: Programstyrning, en: Program control}
   root.manual: {sv: Manuell, en: Manual}
-  root.manual_mode: {sv: "Manuell styrning (ratten)", en: "Manual control (the knob)"}
+  root.manual_mode: {sv: "Manuell (ratten)", en: "Manual (the knob)"}
   root.loaded: {sv: Laddat program, en: Loaded program}
   root.drive: {sv: Frekvensomriktare, en: Drive}
   root.mode: {sv: Läge, en: Mode}
@@ -66,10 +102,10 @@ ui:
   prog.time_left: {sv: Tid till mål, en: Time to goal}
 
   temp.thermometer: {sv: Termometer, en: Thermometer}
-  temp.now: {sv: Aktuell, en: Now}
-  temp.lower: {sv: Undre gräns, en: Lower limit}
-  temp.upper: {sv: Övre gräns, en: Upper limit}
-  temp.active: {sv: Aktiv/Inaktiv, en: Active/Inactive}
+  temp.now: {sv: Aktuell °C, en: Now °C}
+  temp.lower: {sv: Undre gräns °C, en: Lower limit °C}
+  temp.upper: {sv: Övre gräns °C, en: Upper limit °C}
+  temp.active: {sv: Aktiv, en: Active}
   temp.interval: {sv: Intervall, en: Interval}
   temp.fault: {sv: Fel, en: Fault}
   temp.stop: {sv: Temperaturstopp, en: Temperature stop}
@@ -81,9 +117,10 @@ ui:
   cool.limit_hint: {sv: "Kylningen slår till när den varmaste termometern är över gränsen.",
                     en: "Cooling engages when the hottest thermometer is above the limit."}
   cool.method: {sv: Metod, en: Method}
-  cool.air: {sv: "Luftström 24 V DC", en: "Air stream 24 V DC"}
+  cool.air: {sv: "Luft 24 V DC", en: "Air 24 V DC"}
+  cool.limit_field: {sv: Kylgräns, en: Cooling limit}
   cool.fan: {sv: "Fläkt 230 V AC", en: "Fan 230 V AC"}
-  cool.system: {sv: "Kylsystem på/av", en: "Cooling on/off"}
+  cool.system: {sv: "Kylsystem", en: "Cooling"}
   cool.tests: {sv: Test, en: Test}
   cool.test_air: {sv: Test luft, en: Test air}
   cool.test_fan: {sv: Test fläkt, en: Test fan}
@@ -98,14 +135,14 @@ ui:
   vel.preset: {sv: Förval, en: Preset}
   vel.nominal: {sv: Nominell, en: Nominal}
   vel.current: {sv: Nuvarande värde, en: Current value}
-  vel.change: {sv: "Ändra (i PLC:n)", en: "Change (in the PLC)"}
+  vel.change: {sv: "Ändra", en: "Change"}
   vel.send: {sv: "Skicka till omriktaren", en: "Send to the drive"}
   vel.send_button: {sv: Skicka, en: Send}
   vel.active: {sv: Aktiv, en: Active}
   vel.hint: {sv: "Omriktarens frekvens: 16,1 Hz ger ett trumvarv per sekund, 12 km/h.",
              en: "Drive frequency: 16.1 Hz turns the drum once a second, 12 km/h."}
 
-  trend.hint: {sv: "Peka i diagrammet för att läsa av värdena.", en: "Point into the chart to read the values."}
+  trend.hint: {sv: "Peka i diagrammet för att läsa av.", en: "Point into the chart to read the values."}
   trend.speed: {sv: Hastighet, en: Speed}
 
   alarm.none: {sv: Inga larm, en: No alarms}
@@ -124,6 +161,7 @@ ui:
   alarm.no_ack: {sv: behövs ej, en: not needed}
   alarm.time: {sv: Tid, en: Time}
   alarm.event: {sv: Händelse, en: Event}
+  alarm.jump: {sv: "Visa ›", en: "Show ›"}
   alarm.ev_came: {sv: kom, en: came}
   alarm.ev_went: {sv: gick, en: went}
   alarm.ev_ack: {sv: "kvitterad av {user}", en: "acknowledged by {user}"}
@@ -140,7 +178,26 @@ ui:
   entry.above: {sv: "{value} är över den högsta tillåtna, {limit}", en: "{value} is above the highest allowed, {limit}"}
   entry.pair: {sv: "Undre gräns ({lower}) måste vara lägre än övre gräns ({upper})",
                en: "The lower limit ({lower}) must be below the upper limit ({upper})"}
-  entry.written: {sv: "Sparat: {value}", en: "Saved: {value}"}
+  entry.written: {sv: "{field}: sparat {value}", en: "{field}: saved {value}"}
+  entry.tc_lower_1: {sv: Undre gräns T1, en: Lower limit T1}
+  entry.tc_lower_2: {sv: Undre gräns T2, en: Lower limit T2}
+  entry.tc_lower_3: {sv: Undre gräns T3, en: Lower limit T3}
+  entry.tc_lower_4: {sv: Undre gräns T4, en: Lower limit T4}
+  entry.tc_upper_1: {sv: Övre gräns T1, en: Upper limit T1}
+  entry.tc_upper_2: {sv: Övre gräns T2, en: Upper limit T2}
+  entry.tc_upper_3: {sv: Övre gräns T3, en: Upper limit T3}
+  entry.tc_upper_4: {sv: Övre gräns T4, en: Upper limit T4}
+  entry.tc_active_1: {sv: Aktiv T1, en: Active T1}
+  entry.tc_active_2: {sv: Aktiv T2, en: Active T2}
+  entry.tc_active_3: {sv: Aktiv T3, en: Active T3}
+  entry.tc_active_4: {sv: Aktiv T4, en: Active T4}
+  entry.preset_1: {sv: Förval 1, en: Preset 1}
+  entry.preset_2: {sv: Förval 2, en: Preset 2}
+  entry.preset_3: {sv: Förval 3, en: Preset 3}
+  entry.preset_4: {sv: Förval 4, en: Preset 4}
+  entry.preset_5: {sv: Förval 5, en: Preset 5}
+  entry.preset_6: {sv: Förval 6, en: Preset 6}
+  entry.preset_7: {sv: Förval 7, en: Preset 7}
 
 lists:
   Stop_Reason:
@@ -185,6 +242,29 @@ lists:
     0x8388: {sv: "16#8388 ekot stämmer inte", en: "16#8388 write echo mismatch"}
 
 info:
+  overview:
+    sv: >-
+      Hela bänken på en blick: vad den gör (kör, stoppar, stoppad, vägrad, fel, ur PLC:ns egna värden), programmet
+      och steget, hastigheten mot önskad, vad som är kvar, de fyra temperaturerna mot sina gränser (strecken),
+      kylningen och de allvarligaste larmen. Grått är normalt; färg betyder att något är fel.
+    en: >-
+      The whole bench at a glance: what it does (running, stopping, stopped, refused, fault, from the PLC's own
+      values), the program and its step, the speed against the wanted one, what is left, the four temperatures
+      against their limits (the marks), the cooling and the most severe alarms. Grey is normal; colour means wrong.
+  library:
+    sv: >-
+      Ett program per knapp: tryck på programmet för att ladda det i PLC:n. Medan trumman går väntar bytet tills
+      den stannat. En ingenjör kan redigera (✎), kopiera och spara; varje sparad version behålls med vem och när.
+    en: >-
+      One program per button: press a program to load it into the PLC. While the drum turns, the change waits until
+      it has stopped. An engineer can edit (✎), copy and save; every saved version is kept with who and when.
+  editor:
+    sv: >-
+      Steg (hastighet och varv), varv i listan, varvgräns (tom: summan) och namn. Allt kontrolleras mot gränserna
+      innan det sparas; ett fel säger vilket fält. Ett levererat program sparas som en kopia under nytt namn.
+    en: >-
+      Steps (speed and rotations), passes, count limit (empty: the total) and name. Everything is checked against its
+      limits before it is saved; an error names its field. A shipped program is saved as a copy under a new name.
   root:
     sv: >-
       Tryck Initiering först: omriktaren går i bussläge, och först då tar den emot kommandon från PLC:n.

@@ -1,8 +1,12 @@
 "use strict";
 // Trends on a plain canvas: drum speed on the left axis, temperatures on the right, each
 // on a fixed scale per unit (°C 0–100, km/h 0–50) until the user zooms, so a flat
-// 22 °C reads as flat, not as a cliff. A cursor under the pointer reads every curve.
-const TREND_COLOURS = ["#e8ecf2", "#ff7b54", "#ffd166", "#06d6a0", "#4cc9f0", "#c77dff"];
+// 22 °C reads as flat, not as a cliff. A cursor under the pointer reads every curve. The
+// temperature limits are drawn as bands (outside them is shaded), the time axis in clock time.
+// The curves' colours keep clear of the alarm colours (red, yellow, blue): black, purple,
+// teal, brown and slate.
+const TREND_COLOURS = ["#17191c", "#6a3d9a", "#00798c", "#8c564b", "#5f6b7a", "#3b3b3b"];
+const TICK_STEPS_S = [10, 30, 60, 120, 300, 600, 1800, 3600];
 
 class TrendData {
   // one ring of samples shared by every plot
@@ -79,7 +83,7 @@ class TrendPlot {
   }
   geometry() {
     const s = this.scale || 1, W = this.canvas.width / s, H = this.canvas.height / s;
-    const font = Math.max(10, Math.round(H / 22));
+    const font = Math.max(16, Math.round(H / 22));
     return { s, W, H, font, L: this.speed ? font * 3.6 : 6, R: font * 3.6, T: font * 2, B: font * 1.8 };
   }
   draw() {
@@ -89,15 +93,16 @@ class TrendPlot {
     g.clearRect(0, 0, W, H);
     g.font = `${font}px system-ui, sans-serif`; g.lineWidth = 1;
     const y = (v, unit) => { const [lo, hi] = this.range[unit]; return T + (H - T - B) * (hi - v) / (hi - lo); };
-    for (let i = 0; i <= 5; i++) {
-      const yy = T + (H - T - B) * i / 5;
-      g.strokeStyle = "#333c4c"; g.beginPath(); g.moveTo(L, yy); g.lineTo(W - R, yy); g.stroke();
-      g.fillStyle = "#9aa6b8";
+    const rows = Math.max(1, Math.min(5, Math.floor((H - T - B) / (font * 1.5))));   // labels that do not overlap
+    for (let i = 0; i <= rows; i++) {
+      const yy = T + (H - T - B) * i / rows;
+      g.strokeStyle = "#c2c5c9"; g.beginPath(); g.moveTo(L, yy); g.lineTo(W - R, yy); g.stroke();
+      g.fillStyle = "#43474d";
       const [clo, chi] = this.range["°C"];
-      g.textAlign = "left"; g.fillText(formatNumber(chi - (chi - clo) * i / 5, chi - clo < 10 ? 1 : 0, this.o.lang()), W - R + 4, yy + font / 3);
+      g.textAlign = "left"; g.fillText(formatNumber(chi - (chi - clo) * i / rows, chi - clo < 10 ? 1 : 0, this.o.lang()), W - R + 4, yy + font / 3);
       if (this.speed) {
         const [klo, khi] = this.range["km/h"];
-        g.textAlign = "right"; g.fillText(formatNumber(khi - (khi - klo) * i / 5, khi - klo < 10 ? 1 : 0, this.o.lang()), L - 4, yy + font / 3);
+        g.textAlign = "right"; g.fillText(formatNumber(khi - (khi - klo) * i / rows, khi - klo < 10 ? 1 : 0, this.o.lang()), L - 4, yy + font / 3);
       }
     }
     g.textAlign = "left"; g.fillText("°C", W - R + 4, font * 0.95);
@@ -106,10 +111,9 @@ class TrendPlot {
     if (n < 2) return;
     const t0 = d.t[0], t1 = d.t[n - 1], span = Math.max(t1 - t0, 1);
     const x = (t) => L + (W - L - R) * (t - t0) / span;
-    g.fillStyle = "#9aa6b8"; g.textAlign = "center";
-    g.fillText("−" + formatDuration(span / 1e9), L + font * 2, H - 4);
-    g.fillText(this.o.lang() === "sv" ? "nu" : "now", W - R - font, H - 4);
+    this.drawTimeAxis(g, t0, t1, x, T, H - B, font);
     g.save(); g.beginPath(); g.rect(L, T, W - L - R, H - T - B); g.clip();
+    this.drawLimits(g, y, L, W - R, T, H - B);
     for (const k of d.tags) {
       if (!this.shown.has(k)) continue;
       const unit = this.unitOf(k), vals = d.v[k];
@@ -126,9 +130,38 @@ class TrendPlot {
     g.restore();
     if (this.cursor !== null && this.cursor >= L && this.cursor <= W - R) this.drawCursor(g, t0 + (this.cursor - L) / (W - L - R) * span, x, T, H - B);
   }
+  drawTimeAxis(g, t0, t1, x, top, bottom, font) {
+    // clock times at round steps, as many as fit (about one label per 6 font heights)
+    const spanS = (t1 - t0) / 1e9, width = x(t1) - x(t0), fit = Math.max(1, Math.floor(width / (font * 6)));
+    const step = TICK_STEPS_S.find((s) => spanS / s <= fit) || TICK_STEPS_S[TICK_STEPS_S.length - 1];
+    const labels = [];
+    g.fillStyle = "#43474d"; g.textAlign = "center"; g.strokeStyle = "#c2c5c9";
+    for (let s = Math.ceil(t0 / 1e9 / step) * step; s * 1e9 <= t1; s += step) {
+      const xx = x(s * 1e9), d = new Date(s * 1000);
+      const text = d.toLocaleTimeString(this.o.lang() === "sv" ? "sv-SE" : "en-GB", step < 60 ? {} : { hour: "2-digit", minute: "2-digit" });
+      g.beginPath(); g.moveTo(xx, top); g.lineTo(xx, bottom); g.stroke();
+      g.fillText(text, xx, bottom + font * 1.1);
+      labels.push(text);
+    }
+    this.timeLabels = labels;
+  }
+  drawLimits(g, y, left, right, top, bottom) {
+    // the shown thermometers' limits: the band outside them shaded, each limit a dashed line
+    if (!this.o.limits || !this.shown.size) return;
+    const lim = this.o.limits(this.temps.filter((k) => this.shown.has(k)));
+    const uppers = lim.map((l) => l.upper).filter((v) => typeof v === "number");
+    const lowers = lim.map((l) => l.lower).filter((v) => typeof v === "number");
+    g.fillStyle = "rgba(200, 16, 46, 0.10)";
+    if (uppers.length) { const yy = y(Math.min(...uppers), "°C"); g.fillRect(left, top, right - left, Math.max(0, yy - top)); }
+    if (lowers.length) { const yy = y(Math.max(...lowers), "°C"); g.fillRect(left, yy, right - left, Math.max(0, bottom - yy)); }
+    g.strokeStyle = "#6b0715"; g.setLineDash([6, 4]); g.lineWidth = 1.2;
+    for (const v of new Set([...uppers, ...lowers])) { const yy = y(v, "°C"); g.beginPath(); g.moveTo(left, yy); g.lineTo(right, yy); g.stroke(); }
+    g.setLineDash([]);
+    this.limitLines = [...new Set([...uppers, ...lowers])].sort((a, b) => a - b);
+  }
   drawCursor(g, t, x, top, bottom) {
     const d = this.data, j = d.nearest(t), cx = x(d.t[j]);
-    g.strokeStyle = "#f0f3f8"; g.setLineDash([4, 3]); g.beginPath(); g.moveTo(cx, top); g.lineTo(cx, bottom); g.stroke(); g.setLineDash([]);
+    g.strokeStyle = "#17191c"; g.setLineDash([4, 3]); g.beginPath(); g.moveTo(cx, top); g.lineTo(cx, bottom); g.stroke(); g.setLineDash([]);
     const parts = [formatClock(d.t[j], this.o.lang()).split(" ").pop()];
     for (const k of d.tags) {
       if (!this.shown.has(k)) continue;
