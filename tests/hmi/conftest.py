@@ -17,6 +17,7 @@ from plc.tags import TagTable
 HERE = Path(__file__).parent
 OPERATOR = ("olle", "operator-pw-1")
 VIEWER = ("lisa", "viewer-pw-12")
+ENGINEER = ("erik", "engineer-pw-1")
 
 
 def bench_logic(values: dict) -> None:
@@ -37,6 +38,7 @@ def users_file(tmp_path_factory) -> Path:
     path = tmp_path_factory.mktemp("users") / "hmi_users.yaml"
     add_user(path, OPERATOR[0], Role.operator, OPERATOR[1])
     add_user(path, VIEWER[0], Role.viewer, VIEWER[1])
+    add_user(path, ENGINEER[0], Role.engineer, ENGINEER[1])
     return path
 
 

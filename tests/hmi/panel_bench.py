@@ -3,7 +3,7 @@
 `panel_link()` gives a `MemoryLink` over `networks/hmi_tags.yaml` holding the demo
 program's step table and the drive's presets, and a small logic in the spirit of
 networks 16, 17, 22 and 26: initialise, program control, start (refused while a
-temperature stop stands), stop, reset, and rotations counting up while running.
+temperature stop stands), stop, reset, and the drive's output and run bit following the program.
 """
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ def initial_values(program) -> dict:
     return v
 
 
-def logic(v: dict) -> None:
+def logic(v: dict, ramp_kmh_per_scan: float | None = None) -> None:
     if v["Init_Button"]:
         v["Drive_Bus_Standby"], v["Drive_Mode"] = True, 3
     if v["Program_Button"]:
@@ -46,14 +46,21 @@ def logic(v: dict) -> None:
     wanted = v[f"Preset{preset}_kmh"] if preset else 0.0
     v["Active_Preset"] = preset
     v["Speed_Wanted_kmh"], v["Drum_Hz_Wanted"] = wanted, wanted / KMH_PER_DRUM_HZ
-    v["Speed_Actual_kmh"] = wanted if v["Program_Active"] else 0.0
+    target = wanted if v["Program_Active"] else 0.0
+    if ramp_kmh_per_scan is None:
+        v["Speed_Actual_kmh"] = target
+    else:      # the drive's ramp: stopping takes a while, and the drum turns meanwhile
+        now = v["Speed_Actual_kmh"]
+        v["Speed_Actual_kmh"] = now + max(-ramp_kmh_per_scan, min(ramp_kmh_per_scan, target - now))
     v["Drive_Output_Hz"] = v["Speed_Actual_kmh"] / KMH_PER_DRUM_HZ * 16.1
+    v["Drive_Command"] = 0x101 if v["Program_Active"] else 0       # the run bit the drive reads back
     left = max(0, v["Count_Limit"] - v["Rotations_Since_Reset"])
     v["Time_Remaining_s"] = left / v["Drum_Hz_Wanted"] if v["Drum_Hz_Wanted"] else 0.0
 
 
-def panel_link(program: str = "demo", cycle_s: float = 0.01) -> MemoryLink:
+def panel_link(program: str = "demo", cycle_s: float = 0.01, ramp_kmh_per_scan: float | None = None) -> MemoryLink:
+    """`ramp_kmh_per_scan`: the drum's speed follows the wanted one at this rate (None: at once)."""
     test_program = load_program(program)
     tags = TagTable.load(tags_path())
-    return MemoryLink(list(tags), values=initial_values(test_program), logic=logic, cycle_s=cycle_s,
-                      program=test_program)
+    return MemoryLink(list(tags), values=initial_values(test_program), logic=lambda v: logic(v, ramp_kmh_per_scan),
+                      cycle_s=cycle_s, program=test_program)

@@ -19,16 +19,18 @@ from tests.hmi.panel_bench import panel_link
 from tests.hmi.test_hmi_browser import browser, log_in, page, playwright_api, pytestmark  # noqa: F401  (shared fixtures)
 
 expect = playwright_api.expect
-SCREENS = ["root", "program", "temperature", "cooling", "velocity", "trend", "alarms"]
+SCREENS = ["overview", "root", "program", "library", "editor", "temperature", "cooling", "velocity", "trend", "alarms"]
 
 OVERFLOW_JS = """() => {
   // everything drawn must lie inside the window, and no card may hide content below its edge
   const bad = [], W = innerWidth, H = innerHeight;
   if (document.documentElement.scrollHeight > H || document.documentElement.scrollWidth > W) bad.push("page scrolls");
-  const scope = [document.getElementById("bar"), document.getElementById("banner"), document.querySelector(".screen.current")];
+  const scope = [document.getElementById("bar"), document.getElementById("status"), document.querySelector(".screen.current"),
+                 document.getElementById("message-line")];
   for (const root of scope) for (const e of [root, ...root.querySelectorAll("*")]) {
     const r = e.getBoundingClientRect();
-    if (!r.width || !r.height || e.closest(".alarm-list") && e !== e.closest(".alarm-list")) continue;
+    const list = e.closest(".alarm-list, .library-list");   // the two lists that scroll inside their box
+    if (!r.width || !r.height || list && e !== list) continue;
     if (r.left < -0.5 || r.top < -0.5 || r.right > W + 0.5 || r.bottom > H + 0.5)
       bad.push(`${e.tagName}.${e.className} ${e.dataset.tag || e.textContent.slice(0, 20)} outside: ${JSON.stringify(r)}`);
     if ((e.classList.contains("card") || e.classList.contains("screen")) && e.scrollHeight > e.clientHeight + 1)
@@ -99,12 +101,14 @@ def test_program_screen_reads_like_the_bench(panel, panel_hmi):
         expect(screen.locator("#rotations-remaining")).to_have_text("35")   # 47 − 12
         assert panel.locator("#progress-bar").evaluate("e => e.style.width") == "25.5%"
         expect(screen.locator("#time-remaining")).to_have_text(re.compile(r"^\d+:\d\d:\d\d$"))
-        expect(screen.locator('[data-tag="Speed_Wanted_kmh"]')).to_have_text("12,00")
-        expect(screen.locator('[data-tag="Drum_Hz_Wanted"]')).to_have_text("1,000")
+        expect(screen.locator("#wanted-kmh")).to_have_text("12,00 km/h")
+        expect(screen.locator("#drum-hz-wanted")).to_have_text("1,000")
         expect(screen.locator("#drum-hz-reached")).to_have_text("1,000")
+        expect(panel.locator("#run-state")).to_have_attribute("data-state", "running")
         start, stop = screen.locator(".push.start"), screen.locator(".push.stop")
-        assert start.evaluate("e => getComputedStyle(e).backgroundColor") == "rgb(31, 157, 70)"     # green
-        assert stop.evaluate("e => getComputedStyle(e).backgroundColor") == "rgb(213, 48, 28)"      # red
+        # grey by default (ISA-101): no colour on the normal Start; Stop dark and larger
+        assert start.evaluate("e => getComputedStyle(e).backgroundColor") == "rgb(180, 183, 188)"
+        assert stop.evaluate("e => getComputedStyle(e).backgroundColor") == "rgb(43, 46, 51)"
         a, b = start.bounding_box(), stop.bounding_box()
         assert b["width"] * b["height"] > 1.3 * a["width"] * a["height"]                           # stop dominates
         hmi.link.set("Step_Number", 3)
@@ -117,7 +121,7 @@ def test_the_step_list_shows_every_step_whole(panel, panel_hmi, tmp_path):
     longest = tmp_path / "longest.yaml"
     longest.write_text("name: Sixteen steps\nsteps:\n" + "  - {speed_kmh: 45, rotations: 20000}\n" * 16)
     for program, steps in [("demo", 7), ("cyclic_multispeed", 7), (str(longest), 16)]:
-        hmi = panel_hmi(program, Step_Number=steps, Cycle_Number=1)
+        hmi = panel_hmi(program, Step_Number=steps, Cycle_Number=1, Program_Active=True)
         with BackgroundServer(make_app(hmi)) as url:
             panel.context.clear_cookies()                                       # a new HMI, the same state folder
             log_in(panel, url, OPERATOR)
@@ -127,7 +131,7 @@ def test_the_step_list_shows_every_step_whole(panel, panel_hmi, tmp_path):
             assert panel.evaluate(CUT_JS) == [], program
             assert panel.evaluate(OVERFLOW_JS) == [], program
             if steps == 16:
-                expect(panel.locator("#steps li.current")).to_contain_text("20 000 varv")
+                expect(panel.locator("#steps li.current")).to_contain_text("20 000")
 
 
 def test_every_button_answers_in_the_panels_language(panel, panel_hmi):
@@ -145,10 +149,11 @@ def test_every_button_answers_in_the_panels_language(panel, panel_hmi):
         expect(toast).to_have_class("warn", timeout=6000)
         expect(toast).to_have_text("Ingen bekräftelse inom 2 s: ingen kontakt med frekvensomriktaren")
         hmi.link.values |= {"Comm_Fault": False, "Write_Request": False}
-        reset, shown = panel.locator('[data-tag="Reset_Button"]').bounding_box(), toast.bounding_box()
-        assert reset["x"] + reset["width"] > shown["x"] and reset["y"] + reset["height"] > shown["y"], \
-            "the message sits over Nollställ at 800 × 480"
-        panel.click('[data-tag="Reset_Button"]', timeout=3000)     # a message never blocks a button under it
+        shown = toast.bounding_box()
+        for e in panel.locator('#screen-program [data-kind="value"], #screen-program .key, #screen-program button').all():
+            box = e.bounding_box()                               # the message line lies under every value
+            assert box["y"] + box["height"] <= shown["y"], e.inner_text()
+        panel.click('[data-tag="Reset_Button"]', timeout=3000)
         expect(toast).to_have_class("ok")
     assert [a["outcome"] for a in hmi.audit.read()] == ["done", "unconfirmed", "done"]
 
@@ -171,9 +176,9 @@ def test_lamps_and_codes_show_their_meaning(panel, panel_hmi):
         panel.goto(url + "/hmi#root")
         colour = "e => getComputedStyle(e).backgroundColor"
         expect(panel.locator('.lamp[data-tag="Comm_Fault"]')).to_have_class(re.compile(r"\bon\b"))
-        assert panel.locator('.lamp[data-tag="Comm_Fault"]').evaluate(colour) == "rgb(224, 64, 42)"          # fault red
-        assert panel.locator('.lamp[data-tag="Drive_Bus_Standby"]').evaluate(colour) == "rgb(34, 178, 76)"   # green
-        assert panel.locator('.lamp[data-tag="Drive_Fault"]').evaluate(colour) == "rgb(74, 84, 99)"          # off grey
+        assert panel.locator('.lamp[data-tag="Comm_Fault"]').evaluate(colour) == "rgb(200, 16, 46)"          # fault red
+        assert panel.locator('.lamp[data-tag="Drive_Bus_Standby"]').evaluate(colour) == "rgb(43, 46, 51)"    # normal: dark grey
+        assert panel.locator('.lamp[data-tag="Drive_Fault"]').evaluate(colour) == "rgba(0, 0, 0, 0)"         # off: a hollow ring
         expect(panel.locator('[data-tag="Drive_Mode"]')).to_have_text("Buss")
         expect(panel.locator('[data-tag="Comm_Last_Status"]')).to_have_text("16#80C8 inget svar i tid")
         panel.goto(url + "/hmi#program")
