@@ -16,6 +16,12 @@ Two attacks on a live server (loopback, a toy PLC in memory, real scrypt hashes)
   counted into `suppressed` records.
 
 The tests in tests/hmi/test_hmi_attacks.py run the same scenarios and assert bounds.
+
+And the panel itself, in Chromium at the touch panel's 800 × 480 (`hmi.panel_measure`), on the
+real program with the emulated drive and the stand-in drum in real time: the smallest touch
+target and the smallest text over every screen (`min_touch_target_px`, `min_font_px`), and
+`program_select_to_running_s`, from pressing a program's button in the library, then Start,
+until the emulated drive's output frequency rises (the drive's own state, not the PLC's).
 """
 from __future__ import annotations
 
@@ -196,11 +202,54 @@ def measure(cycles: int, flood_seconds: float) -> dict:
                           "flood_refusals_recorded": recorded, "flood_refusals_counted": counted}
 
 
+def panel_figures(program_name: str = "Front fork, customer") -> dict:
+    """The panel measured in Chromium at 800 × 480 against the live soft-PLC; None where no browser is installed."""
+    import shutil
+
+    from hmi import panel_measure
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        return {"panel_skipped": "Playwright for Python is not installed"}
+    if not Path(panel_measure.CHROMIUM).exists() and not shutil.which("chromium"):
+        return {"panel_skipped": "Debian's chromium is not installed (apt-get install chromium)"}
+    from hmi.background import BackgroundServer
+    from hmi.server import HmiServer, _link, _parser, make_app
+    from hmi.users import Role, UserStore, add_user
+
+    who = ("erik", "bench-engineer-pw")
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        add_user(tmp / "users.yaml", who[0], Role.engineer, who[1])
+        link, config, texts = _link(_parser().parse_args(["--plant", "standin", "--program", "demo"]), None)
+        hmi = HmiServer(link, UserStore.load(tmp / "users.yaml"), config, tmp / "state", texts=texts)
+        with BackgroundServer(make_app(hmi)) as url, sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=panel_measure.CHROMIUM, headless=True, args=panel_measure.ARGS)
+            try:
+                page = browser.new_page(viewport=panel_measure.PANEL)
+                page.set_default_timeout(10_000)
+                panel_measure.log_in(page, url, who)
+                sizes = panel_measure.measure_screens(page, url)
+                page.goto(url + "/hmi#root")       # initialise and program control first: not part of the figure
+                for button, lamp in (("Init_Button", "Drive_Bus_Standby"), ("Program_Button", "Program_Mode")):
+                    page.click(f'[data-tag="{button}"]')
+                    page.wait_for_selector(f'.lamp[data-tag="{lamp}"].on')
+                seconds = panel_measure.select_and_start(page, url, program_name, lambda: link.session.drive.output_hz > 0)
+            finally:
+                browser.close()
+    return {"min_touch_target_px": sizes["min_touch_target_px"], "min_font_px": sizes["min_font_px"],
+            "min_key_value_px": sizes["min_key_value_px"], "program_select_to_running_s": round(seconds, 3)}
+
+
 def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(prog="camdrum bench hmi", description=__doc__.splitlines()[0])
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--cycles", type=int, default=5, help="attacked windows of the login attack")
     p.add_argument("--flood-seconds", type=float, default=10.0, help="length of the log flood [s]")
+    p.add_argument("--no-panel", action="store_true", help="skip the panel's figures in the browser")
     args = p.parse_args(argv)
-    print_figures(measure(args.cycles, args.flood_seconds), args.json)
+    figures = measure(args.cycles, args.flood_seconds)
+    if not args.no_panel:
+        figures |= panel_figures()
+    print_figures(figures, args.json)
     return 0

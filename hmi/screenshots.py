@@ -29,7 +29,7 @@ from hmi.users import Role, UserStore, add_user
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
         "--disable-component-update", "--disable-sync"]
-SCREENS = ["root", "program", "temperature", "cooling", "velocity", "trend", "alarms"]
+SCREENS = ["overview", "root", "program", "library", "temperature", "cooling", "velocity", "trend", "alarms"]
 PANEL = {"width": 800, "height": 480}
 
 
@@ -42,7 +42,7 @@ def take(out: Path, seconds: float) -> list[Path]:
     shots = []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        add_user(tmp / "users.yaml", "olle", Role.operator, "screenshot-pw")
+        add_user(tmp / "users.yaml", "olle", Role.engineer, "screenshot-pw")
         trace = tmp / "hmi-run.jsonl"
         session = build_session("demo", wiring=Wiring.PTY, actions=[], trace=str(trace))
         link = SessionLink(session, list(session.cpu.tags))

@@ -661,7 +661,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def _add_user(args) -> int:
     if not args.role:
-        print("camdrum hmi: --add-user needs --role viewer|operator", file=sys.stderr)
+        print("camdrum hmi: --add-user needs --role viewer|operator|engineer", file=sys.stderr)
         return 2
     if args.password_stdin:
         password = sys.stdin.readline().rstrip("\n")
