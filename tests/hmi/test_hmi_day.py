@@ -22,6 +22,20 @@ from tests.hmi.test_hmi_panel import OVERFLOW_JS
 
 expect = playwright_api.expect
 
+COLOURED_JS = """() => {
+  // visible elements drawn in a saturated colour (text, background or border): ISA-101 keeps those for the abnormal
+  const out = [], sat = (c) => { const m = c.match(/rgba?\\((\\d+), (\\d+), (\\d+)(?:, ([\\d.]+))?/);
+    if (!m || m[4] === "0") return 0; const [r, g, b] = [m[1], m[2], m[3]].map(Number), hi = Math.max(r, g, b), lo = Math.min(r, g, b);
+    return hi === 0 ? 0 : (hi - lo) / hi; };
+  for (const root of [document.getElementById("bar"), document.getElementById("status"), document.querySelector(".screen.current")])
+    for (const e of [root, ...root.querySelectorAll("*")]) {
+      const r = e.getBoundingClientRect(), s = getComputedStyle(e);
+      if (!r.width || !r.height || s.visibility === "hidden") continue;
+      for (const c of [s.color, s.backgroundColor, s.borderTopColor]) if (sat(c) > 0.35) out.push(`${e.tagName}.${e.className} ${c}`);
+    }
+  return out;
+}"""
+
 
 @pytest.fixture
 def panel(page):  # noqa: F811  (the imported fixture, by name)
@@ -81,6 +95,15 @@ def test_choose_a_program_by_its_button_start_it_and_stop_it(panel, bench):
         expect(panel.locator("#steps li.current")).to_have_attribute("data-step", "1")
         expect(panel.locator("#wanted-kmh")).to_have_text(re.compile(r"^24,\d\d km/h$"))
         expect(panel.locator("#time-remaining")).to_have_text(re.compile(r"^\d+:\d\d:\d\d$"))
+        for screen in ("overview", "root", "program", "temperature"):   # running normally: nothing in colour
+            panel.goto(f"{url}/hmi#{screen}")
+            expect(panel.locator(f"#screen-{screen}")).to_be_visible()
+            assert panel.evaluate(COLOURED_JS) == [], screen
+        # the trend: clock-time labels at round steps, the thermometers' limits drawn as lines
+        panel.goto(f"{url}/hmi#trend")
+        panel.wait_for_function("() => (state.plots[0].timeLabels || []).length >= 1")
+        assert all(re.fullmatch(r"\d\d:\d\d(:\d\d)?", x) for x in panel.evaluate("() => state.plots[0].timeLabels"))
+        assert panel.evaluate("() => state.plots[0].limitLines") == [10, 80]
         panel.goto(url + "/hmi#library")                          # a change while the drum turns waits for the stop
         panel.locator(".program-tile", has_text="Demonstration").locator("button.choose").click()
         expect(panel.locator("#toast")).to_have_class("warn")
@@ -160,7 +183,13 @@ def test_alarms_and_messages_say_what_and_where(panel, bench):
         expect(panel.locator('#temp-rows tr[data-tc="2"]')).to_have_class("tripped")
         expect(panel.locator("#run-state")).to_have_attribute("data-state", "fault")
         expect(panel.locator("#banner .shape")).to_have_text("1")          # priority 1: a red triangle
+        assert panel.locator("#banner .shape").evaluate("e => getComputedStyle(e).clipPath").startswith("polygon")
         panel.goto(url + "/hmi#overview")
+        expect(panel.locator('#ov-temps [data-tc="2"]')).to_have_class(re.compile(r"\babnormal-value\b"))
+        expect(panel.locator('#ov-temps [data-gauge="tc2"]')).to_have_class(re.compile(r"\babnormal\b"))
+        expect(panel.locator('#ov-temps [data-gauge="tc1"]')).not_to_have_class(re.compile(r"\babnormal\b"))
+        upper = panel.locator('#ov-temps [data-gauge="tc2"] .mark.upper').evaluate("e => e.style.left")
+        assert upper == "80%"                                      # the 80 °C limit on the 0-100 °C bar
         jump = panel.locator('#ov-alarms button[data-alarm="temperature_stop"]')
         expect(jump).to_contain_text("T2 83,4 °C")
         jump.click()
