@@ -60,6 +60,7 @@ def take(out: Path, seconds: float) -> list[Path]:
                 page.click("#login-button")
                 page.wait_for_url(url + "/hmi")
                 page.wait_for_selector("#conn.on")
+                page.goto(url + "/hmi#root")
                 for tag in ("Init_Button", "Program_Button"):
                     page.click(f'[data-tag="{tag}"]')
                     time.sleep(0.8)

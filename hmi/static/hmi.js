@@ -171,8 +171,10 @@ function setValues(values) {
 }
 
 function turning() {
-  // values that mean something only while the drum is driven: the PLC's own state says so
-  return ["running", "stopping"].includes(state.values.Bench_State);
+  // values that mean something only while the drum is driven: the drive's run bit and output say so
+  // (as hmi/run_state.py has it), also while a fault, which outranks them on the state line, stands
+  const v = state.values, hz = Math.abs(v.Drive_Output_Hz || 0) > 0.2, runBit = (Number(v.Drive_Command) & 1) === 1;
+  return ["running", "stopping"].includes(v.Bench_State) || (runBit && (hz || !!v.Program_Active));
 }
 
 // -- screens that repeat a row ------------------------------------------------------------

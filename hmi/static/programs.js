@@ -21,8 +21,8 @@ function renderLibrary() {
   for (const entry of lib.programs) {
     const p = entry.program, tile = el("div", "program-tile");
     tile.dataset.program = entry.id;
-    tile.classList.toggle("loaded", entry.id === lib.loaded);
-    tile.classList.toggle("pending", entry.id === lib.pending);
+    tile.classList.toggle("is-loaded", entry.id === lib.loaded);
+    tile.classList.toggle("is-pending", entry.id === lib.pending);
     const b = el("button", "choose"); b.type = "button"; b.disabled = !state.canWrite;
     const rotations = p.count_limit;
     b.append(el("span", "name", p.name),

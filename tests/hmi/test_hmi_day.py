@@ -108,7 +108,7 @@ def test_choose_a_program_by_its_button_start_it_and_stop_it(panel, bench):
         panel.locator(".program-tile", has_text="Demonstration").locator("button.choose").click()
         expect(panel.locator("#toast")).to_have_class("warn")
         expect(panel.locator("#toast")).to_contain_text("Väntar på stopp: Demonstration, seven speeds laddas")
-        expect(panel.locator('.program-tile.pending')).to_contain_text("Demonstration")
+        expect(panel.locator('.program-tile.is-pending')).to_contain_text("Demonstration")
         assert hmi.link.read_all()["Steps_In_Program"] == 1
         panel.goto(url + "/hmi#program")
         expect(panel.locator("#screen-program .pending-note")).to_be_visible()
