@@ -170,14 +170,15 @@ class ProgramLibrary:
 
         Shipped programs are never overwritten: saving one makes a lab copy. Raises ProgramRefused."""
         program = check_program(data)
-        if program_id is not None and program_id.startswith("lab:"):
-            self.get(program_id)        # it must exist
-            slug = program_id[4:]
+        own = program_id if program_id is not None and program_id.startswith("lab:") else None
+        if own is not None:
+            self.get(own)               # it must exist
+        if program.name.casefold() in {e.program.name.casefold() for e in self.entries() if e.id != own}:
+            raise ProgramRefused([{"field": "name", "sv": f"Namn: det finns redan ett program som heter {program.name!r}",
+                                   "en": f"Name: there is already a program called {program.name!r}"}])
+        if own is not None:
+            slug = own[4:]
         else:
-            taken = {e.program.name.casefold() for e in self.entries()}
-            if program.name.casefold() in taken:
-                raise ProgramRefused([{"field": "name", "sv": f"Namn: det finns redan ett program som heter {program.name!r}",
-                                       "en": f"Name: there is already a program called {program.name!r}"}])
             slug, n = _slug(program.name), 2
             while (self.folder / slug).exists():
                 slug, n = f"{_slug(program.name)[:36]}-{n}", n + 1

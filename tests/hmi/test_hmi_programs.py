@@ -75,6 +75,8 @@ def test_saved_programs_keep_their_versions_over_a_restart(tmp_path):
     with pytest.raises(ProgramRefused) as err:                              # a shipped program is never overwritten
         again.save(load_program("demo").model_dump(), "erik", "shipped:demo")
     assert fields(err.value) == ["name"] and "Demonstration, seven speeds" in err.value.errors[0]["sv"]
+    with pytest.raises(ProgramRefused):                                     # nor renamed onto another's name
+        again.save(GOOD | {"name": "Front fork, customer"}, "erik", first.id)
 
 
 @pytest.fixture
