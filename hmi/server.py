@@ -754,10 +754,10 @@ def main(argv: list[str]) -> int:
         print(f"camdrum hmi: {exc}", file=sys.stderr)
         return 2
     scheme = "https" if ctx else "http"
-    print(f"camdrum hmi: {scheme}://{args.host}:{args.port}/ ({'lab view, read-only' if args.lab else 'operator HMI'})",
-          flush=True)
-    try:
-        web.run_app(make_app(hmi), host=args.host, port=args.port, ssl_context=ctx, print=None, shutdown_timeout=5)
+    ready = f"camdrum hmi: {scheme}://{args.host}:{args.port}/ ({'lab view, read-only' if args.lab else 'operator HMI'})"
+    try:   # the address is said once the server listens (run_app calls `print` then), not before
+        web.run_app(make_app(hmi), host=args.host, port=args.port, ssl_context=ctx,
+                    print=lambda _started: print(ready, flush=True), shutdown_timeout=5)
     except OSError as exc:   # the address is taken, or not ours to listen on (the app's cleanup has run)
         print(f"camdrum hmi: cannot listen on {args.host}:{args.port}: {exc.strerror or exc}", file=sys.stderr)
         return 2

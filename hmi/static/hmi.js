@@ -69,9 +69,10 @@ function resultText(r) {
   return r.say ? bi(r.say) : r.message;
 }
 
-async function press(tag) {
+async function press(tag, label) {
+  // the answer names the button it answers
   const r = await send({ type: "press", tag });
-  toast(r.ok ? "ok" : r.outcome === "unconfirmed" ? "warn" : "bad", resultText(r));
+  toast(r.ok ? "ok" : r.outcome === "unconfirmed" ? "warn" : "bad", (label ? label + ": " : "") + resultText(r));
 }
 
 async function write(tag, value, label) {
@@ -144,7 +145,7 @@ function bind(e) {
   (state.bound[tag] = state.bound[tag] || []).push(e);
   if (kind === "push") {
     e.disabled = !state.canWrite;
-    e.addEventListener("click", () => press(tag));
+    e.addEventListener("click", () => press(tag, e.dataset.label ? t(e.dataset.label) : e.textContent.trim()));
   } else if (kind === "switch" || kind === "slide") {
     e.disabled = !state.canWrite;
     e.addEventListener("click", () => write(tag, !state.values[tag], e.dataset.label ? t(e.dataset.label) : undefined));
@@ -210,7 +211,7 @@ function buildRows() {
     const cur = el("td"); cur.append(valueSpan(`Preset${k}_Hz`, 1), " Hz · ", valueSpan(`Preset${k}_kmh`, 2), " km/h"); tr.append(cur);
     const chg = el("td", "limit"); chg.append(valueSpan(`Preset${k}_Hz_New`, 1), el("span", "unit", "Hz"));
     const box = el("span", "entry"); box.dataset.entry = `Preset${k}_Hz_New`; box.dataset.label = `entry.preset_${k}`; chg.append(box); tr.append(chg);
-    const send = el("td"); const b = el("button", "push send"); b.type = "button"; b.dataset.tag = `Preset${k}_Write`; b.dataset.kind = "push"; b.dataset.t = "vel.send_button"; send.append(b); tr.append(send);
+    const send = el("td"); const b = el("button", "push send"); b.type = "button"; b.dataset.tag = `Preset${k}_Write`; b.dataset.kind = "push"; b.dataset.t = "vel.send_button"; b.dataset.label = `entry.preset_${k}`; send.append(b); tr.append(send);
     const act = el("td"); const lamp = el("span", "lamp"); lamp.dataset.tag = "Active_Preset"; lamp.dataset.kind = "preset-active"; lamp.dataset.preset = k; act.append(lamp); tr.append(act);
     presets.append(tr);
   }

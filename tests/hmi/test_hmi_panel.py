@@ -142,12 +142,12 @@ def test_every_button_answers_in_the_panels_language(panel, panel_hmi):
         panel.goto(url + "/hmi#root")
         panel.click('[data-tag="Init_Button"]')
         expect(toast).to_have_class("ok")
-        expect(toast).to_have_text("Klart: PLC:n tog emot kommandot")
+        expect(toast).to_have_text("Initiering: Klart: PLC:n tog emot kommandot")
         panel.goto(url + "/hmi#program")
         hmi.link.values |= {"Comm_Fault": True, "Write_Request": True}    # a write stuck waiting for the bus
         panel.click('[data-tag="Stop_Button"]')
         expect(toast).to_have_class("warn", timeout=6000)
-        expect(toast).to_have_text("Ingen bekräftelse inom 2 s: ingen kontakt med frekvensomriktaren")
+        expect(toast).to_have_text("Stopp: Ingen bekräftelse inom 2 s: ingen kontakt med frekvensomriktaren")
         hmi.link.values |= {"Comm_Fault": False, "Write_Request": False}
         shown = toast.bounding_box()
         for e in panel.locator('#screen-program [data-kind="value"], #screen-program .key, #screen-program button').all():
