@@ -648,8 +648,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--profile", default="nfo-sinus", help="the drive's register profile (name or YAML path)")
     p.add_argument("--emulated-drive", action="store_true",
                    help="the drive on --drive is the emulator (`camdrum drive`): allow the profile's emulator_only fields")
-    p.add_argument("--plant", default="suspension", choices=PLANTS,
-                   help="what turns behind the emulated drive: the suspension-on-drum model (default) or the stand-in")
+    p.add_argument("--plant", default="suspension", metavar="{" + ",".join(PLANTS) + ",fmu:MODEL.fmu}",
+                   help="what turns behind the emulated drive: the suspension-on-drum model (default), the stand-in, "
+                        "or the drum with an FMI co-simulation FMU's suspension (docs/cosim.md)")
+    p.add_argument("--fmu-map", metavar="MAP.yaml",
+                   help="with --plant fmu:: the FMU's variables for the drum's inputs and its outputs (docs/cosim.md)")
     p.add_argument("--program", default="demo", help="test program loaded at start-up (name or YAML file)")
     p.add_argument("--trace", help="play back this trace read-only instead of running the PLC")
     p.add_argument("--add-user", metavar="NAME", help="add or replace a user in --config, then exit")
@@ -690,7 +693,7 @@ def _link(args, tags_path: str | None) -> tuple[Any, HmiConfig, Texts]:
         replay = Replay.load(args.trace)
         tags = TagTable.load(tags_path) if tags_path else replay.tag_table()
         return (TraceLink(replay, list(tags)), *_check_config(args, {t.name for t in tags}))
-    from job.session import DriveOptions, Wiring, build_session
+    from job.session import DriveOptions, Wiring, build_session, make_plant
     from networks.program import tags_path as program_tags
     from networks.program_file import load_program
 
@@ -701,7 +704,10 @@ def _link(args, tags_path: str | None) -> tuple[Any, HmiConfig, Texts]:
         print(f"camdrum hmi: preparing the suspension model for {program.name} (its speed tables; the first run "
               "after an install also compiles its numba kernels, about 20 s)...", flush=True)
     real = args.drive != "sim"
-    session = build_session(program, plant=args.plant, wiring=Wiring.PORT if real else Wiring.PTY,
+    if args.fmu_map and not args.plant.startswith("fmu:"):
+        raise ValueError("--fmu-map goes with --plant fmu:MODEL.fmu")
+    plant = make_plant(args.plant, fmu_map=args.fmu_map) if args.plant.startswith("fmu:") else args.plant
+    session = build_session(program, plant=plant, wiring=Wiring.PORT if real else Wiring.PTY,
                             drive=DriveOptions(profile=args.profile, device=args.drive if real else None,
                                                 emulated=args.emulated_drive), actions=[], tags=tags)
     return (SessionLink(session, list(session.cpu.tags)), *checked)

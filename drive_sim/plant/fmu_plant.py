@@ -226,6 +226,10 @@ class FmuPlant(DrumPlant):
         return self._travel_m
 
     def step(self, t_ns: int, supply_hz: float, relays: Relays) -> PlantState:
+        if self._fmu_time == 0.0 and self.t_ns == 0:
+            # The first step sets the origin: the FMU's time 0 is the session's, which in real time is a
+            # monotonic clock reading, hours from 0, that no FMU should have to step across.
+            self.t_ns = t_ns
         state = super().step(t_ns, supply_hz, relays)
         if self.damper_c is None or 0 in self.broken:
             return state

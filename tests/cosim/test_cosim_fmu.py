@@ -161,3 +161,25 @@ def test_camdrum_run_on_an_fmu(fmu, tmp_path, monkeypatch):
     (tmp_path / "map.yaml").write_text("inputs: {drum_speed: omega}\n")
     assert main(["--plant", "fmu:suspension.fmu", "--fmu-map", "map.yaml", "--quiet"]) == 2
     assert main(["--plant", "standin", "--fmu-map", "map.yaml", "--quiet"]) == 2
+
+
+def test_the_panel_runs_on_an_fmu_plant(fmu, tmp_path, monkeypatch):
+    """`camdrum hmi --plant fmu:...`: the panel's PLC turns the drum on the FMU's suspension, in real
+    time over the pty pair, and its thermocouple reads the FMU's damper temperature."""
+    from drive_sim.plant.fmu_plant import FmuPlant
+    from hmi.server import _link, _parser, main
+
+    monkeypatch.chdir(tmp_path)
+    args = _parser().parse_args(["--plant", f"fmu:{fmu}", "--state", str(tmp_path / "state")])
+    link, _, _ = _link(args, None)
+    session = link.session
+    try:
+        assert isinstance(session.plant, FmuPlant)
+        session.start()
+        session.run_for(0.3)
+        assert session.cpu.mode == "RUN" and session.plant._fmu_time > 0.25
+    finally:
+        session.close()
+    (tmp_path / "map.yaml").write_text("inputs: {drum_speed: omega}\n")
+    assert main(["--plant", f"fmu:{fmu}", "--fmu-map", "map.yaml"]) == 2      # a map naming no such variable
+    assert main(["--plant", "standin", "--fmu-map", "map.yaml"]) == 2
