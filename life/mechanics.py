@@ -35,6 +35,18 @@ class LifeError(ValueError):
     """A run or program the life engine cannot take (the message says why)."""
 
 
+def unsupported(run: RunConfig) -> tuple[str, str] | None:
+    """The field of `run` the life engine cannot honour and why, or None.
+
+    Checked by `Mechanics` and by `camdrum sweep` before any task is sent, so a
+    configuration the engine would refuse never reaches a worker.
+    """
+    if run.effects.temperature_fade is not None:
+        return ("effects.temperature_fade", "is not supported by the life engine "
+                "(its damping drifts with the oil temperature, so a revolution never repeats)")
+    return None
+
+
 @dataclass
 class Segment:
     rows: np.ndarray
@@ -59,9 +71,8 @@ class Mechanics:
     """The suspension of `run` on the drum, from static equilibrium and the drum at rest."""
 
     def __init__(self, run: RunConfig, settings: LifeSettings) -> None:
-        if run.effects.temperature_fade is not None:
-            raise LifeError("run file: effects.temperature_fade is not supported by the life engine "
-                            "(its damping drifts with the oil temperature, so a revolution never repeats)")
+        if (why := unsupported(run)) is not None:
+            raise LifeError(f"run file: {why[0]} {why[1]}")
         self.settings = settings
         self.packed = pack(run)
         self.p = self.packed.p.copy()

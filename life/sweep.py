@@ -171,6 +171,7 @@ def config_hash(payload: dict) -> str:
 def payloads(spec: SweepSpec, base: Path, source: str = "<sweep>") -> list[dict]:
     """Every task, validated here (before any worker starts): resolved run, program and settings."""
     from drive_sim.plant.config import load_run
+    from life.mechanics import unsupported
     from life.settings import load_settings
     from networks.program_file import load_program
 
@@ -206,6 +207,13 @@ def payloads(spec: SweepSpec, base: Path, source: str = "<sweep>") -> list[dict]
             settings_i = settings.with_values(life_values) if life_values else settings
         except pydantic.ValidationError as exc:
             raise SweepFileError(f"configuration {i} {values}: {_explain(exc, values)}", source) from None
+        if spec.evaluate == "life" and (why := unsupported(run_i)) is not None:
+            # refused here, not on a worker: the engine could not honour it, and no work is sent
+            field, reason = why
+            swept = [p for p in values if p == field or p.startswith(field + ".")]
+            raise SweepFileError(f"configuration {i} {values}: {field} {reason}" if not swept else
+                                 f"{reason} (configuration {i} {values})", source,
+                                 field=f"parameters.{swept[0]}" if swept else None)
         for name, prog in programs:
             p = {"index": len(out), "values": values, "program_name": name, "program": prog,
                  "run": run_i.model_dump(mode="json"), "settings": settings_i.model_dump(mode="json"),
@@ -236,31 +244,29 @@ def _explain(exc: pydantic.ValidationError, values: dict) -> str:
 # --- one task (runs on a worker) -------------------------------------------------------
 
 def evaluate(payload: dict) -> dict:
-    """One configuration's row: its inputs and summary outputs (deterministic)."""
+    """One configuration's row: its inputs and summary outputs (deterministic).
+
+    A configuration the engine refuses raises (`LifeError`): it is a failure, never a row.
+    """
     from drive_sim.plant.config import RunConfig
     from life.settings import LifeSettings
 
     row: dict[str, Any] = {"config_hash": payload["hash"], "config_index": payload["index"],
-                           "program": payload["program_name"] or "", "error": ""}
+                           "program": payload["program_name"] or ""}
     row.update({f"in:{k}": v for k, v in payload["values"].items()})
     run = RunConfig.model_validate(payload["run"])
-    try:
-        if payload["evaluate"] == "simulate":
-            from drive_sim.plant.simulate import simulate
+    if payload["evaluate"] == "simulate":
+        from drive_sim.plant.simulate import simulate
 
-            summary = simulate(run, payload["duration_s"]).summary.as_dict()
-            row.update({f"out:{k}": v for k, v in summary.items()})
-            return row
-        from life.mechanics import LifeError
-        from life.report import life_report
-        from life.steady import run_life
-        from networks.program_file import TestProgram
-
-        result = run_life(run, TestProgram.model_validate(payload["program"]),
-                          LifeSettings.model_validate(payload["settings"]))
-    except LifeError as exc:
-        row["error"] = str(exc)
+        summary = simulate(run, payload["duration_s"]).summary.as_dict()
+        row.update({f"out:{k}": v for k, v in summary.items()})
         return row
+    from life.report import life_report
+    from life.steady import run_life
+    from networks.program_file import TestProgram
+
+    result = run_life(run, TestProgram.model_validate(payload["program"]),
+                      LifeSettings.model_validate(payload["settings"]))
     rep = life_report(result)
     t, th = rep["total"], rep["thermal"]
     trip = th["interlock_trip"]
@@ -304,7 +310,9 @@ def done_hashes(out: Path) -> set[str]:
 
     done = set()
     if out.exists():
-        done |= set(pq.read_table(out, columns=["config_hash"]).column("config_hash").to_pylist())
+        table = pq.read_table(out)
+        # a row holding an error (written by earlier versions) is no result: its task is retried
+        done |= {r["config_hash"] for r in table.to_pylist() if not r.get("error")}
     folder = parts_dir(out)
     if folder.is_dir():
         done |= {p.stem for p in folder.glob("*.parquet")}
@@ -327,7 +335,8 @@ def gather(out: Path) -> int:
     table = pa.concat_tables(tables, promote_options="default")
     rows = {}
     for r in table.to_pylist():
-        rows.setdefault(r["config_hash"], r)
+        if not r.get("error"):  # earlier versions wrote failures as rows: they are dropped, to be retried
+            rows.setdefault(r["config_hash"], r)
     ordered = sorted(rows.values(), key=lambda r: (r["config_index"], r["config_hash"]))
     tmp = out.with_name(f".{out.name}.tmp")
     pq.write_table(pa.Table.from_pylist(ordered), tmp)
@@ -350,15 +359,18 @@ def run_sweep(tasks: list[dict], client, out: Path, progress: bool = True) -> di
     todo = [t for t in tasks if t["hash"] not in done]
     unique = list({t["hash"]: t for t in todo}.values())
     bar = tqdm(total=len(unique), desc="sweep", unit="config", file=sys.stderr, disable=not progress)
-    futures = [client.submit(evaluate, t, key=f"camdrum-life-{t['hash']}", pure=False) for t in unique]
+    futures = {client.submit(evaluate, t, key=f"camdrum-life-{t['hash']}", pure=False): t for t in unique}
     failed, computed, interrupted = [], 0, False
     t0 = time.perf_counter()
     try:
         for fut in as_completed(futures):
             try:
                 row = fut.result()
-            except Exception as exc:  # a task that raised: reported, the others go on
-                failed.append(f"{fut.key}: {type(exc).__name__}: {exc}")
+            except Exception as exc:  # a task that raised: a failure, reported; no row, so a resume retries it
+                t = futures[fut]
+                failed.append({"config_index": t["index"], "config_hash": t["hash"],
+                               "program": t["program_name"] or "", "values": t["values"],
+                               "error": f"{type(exc).__name__}: {exc}"})
             else:
                 _write_row(row, parts_dir(out))
                 computed += 1
@@ -369,6 +381,7 @@ def run_sweep(tasks: list[dict], client, out: Path, progress: bool = True) -> di
         bar.close()
     wall = time.perf_counter() - t0
     rows = gather(out)
+    failed.sort(key=lambda f: f["config_index"])
     return {"configs": len(tasks), "already_done": len(tasks) - len(todo), "computed": computed,
             "failed": failed, "rows": rows, "wall_s": wall, "interrupted": interrupted}
 
@@ -430,6 +443,8 @@ def main(argv: list[str]) -> int:
     p.add_argument("--out", type=Path, default=None, help="Parquet file (default: the sweep file's out:, or camdrum-out/SWEEP.parquet)")
     p.add_argument("--dry-run", action="store_true", help="list the configurations and stop")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--keep-going", action="store_true",
+                   help="exit 0 even when configurations failed (they are still reported, and retried on resume)")
     args = p.parse_args(argv)
     if args.workers < 1:
         print("camdrum sweep: --workers must be at least 1", file=sys.stderr)
@@ -467,11 +482,18 @@ def main(argv: list[str]) -> int:
         if cluster is not None:
             cluster.close()
     print(f"{spec.name}: {stats['configs']} configurations, {stats['already_done']} already done, "
-          f"{stats['computed']} computed in {stats['wall_s']:.1f} s; {stats['rows']} rows in {out}")
+          f"{stats['computed']} computed, {len(stats['failed'])} failed in {stats['wall_s']:.1f} s; "
+          f"{stats['rows']} rows in {out}")
+    for f in stats["failed"]:
+        print(f"failed: configuration {f['config_index']} {f['config_hash']} {f['program'] or '-'} "
+              f"{json.dumps(f['values'])}: {f['error']}", file=sys.stderr)
     if stats["interrupted"]:
         print(f"camdrum sweep: interrupted; the rows done are kept in {out}: the same command goes on "
               "from there", file=sys.stderr)
         return 130
-    for f in stats["failed"]:
-        print(f"failed: {f}", file=sys.stderr)
-    return 1 if stats["failed"] else 0
+    if stats["failed"]:
+        print(f"camdrum sweep: {len(stats['failed'])} configurations failed; they have no row and the same "
+              "command retries them" + ("" if args.keep_going else " (give --keep-going to exit 0 all the same)"),
+              file=sys.stderr)
+        return 0 if args.keep_going else 1
+    return 0

@@ -249,3 +249,75 @@ def test_without_out_the_results_go_under_camdrum_out(tmp_path, monkeypatch, cap
     monkeypatch.chdir(work)
     assert sweep.main([str(f), "--dry-run"]) == 2
     assert "camdrum-out/sweep.parquet: is a folder" in capsys.readouterr().err
+
+
+def test_a_parameter_the_engine_cannot_honour_is_refused_before_any_work_is_sent(tmp_path, capsys):
+    """Issue 26 item 3: effects.temperature_fade.* passed validation and failed on the workers."""
+    import life.sweep as sweep
+
+    f = _sweep(tmp_path, extra="")
+    f.write_text(f.read_text().replace("parameters:\n", "parameters:\n  effects.temperature_fade.alpha_per_K: "
+                                       "{values: [0.003]}\n"
+                                       "  effects.temperature_fade.C_J_per_K: {values: [400]}\n"
+                                       "  effects.temperature_fade.G_W_per_K: {values: [2]}\n"))
+    with pytest.raises(SweepFileError, match=r"parameters.effects.temperature_fade.alpha_per_K: .*not supported"):
+        payloads(load_spec(f), tmp_path)
+    assert sweep.main([str(f), "--dry-run"]) == 2  # refused before the listing, so before any cluster
+    assert "temperature_fade" in capsys.readouterr().err
+    # evaluate: simulate honours the fade, so there it is a parameter like any other
+    f.write_text(f.read_text().replace("out: res.parquet", "evaluate: simulate\nout: res.parquet"))
+    assert len(payloads(load_spec(f), tmp_path)) == 4
+
+
+def test_a_failed_configuration_is_a_failure_retried_on_resume(tmp_path, monkeypatch, capsys):
+    """Issue 26 item 3: reported with its error, counted as failed, no row, retried; exit 1 unless --keep-going."""
+    from dask.distributed import Client, LocalCluster
+
+    import life.steady
+    import life.sweep as sweep
+    from life.mechanics import LifeError
+
+    real = life.steady.run_life
+
+    def refuses_900(run, program, settings=None, shortcut=True):
+        if run.rig.damper.c_compression_Ns_per_m == 900:
+            raise LifeError("planted: the engine refuses this damper")
+        return real(run, program, settings, shortcut)
+
+    def threads(_scheduler, _workers):
+        cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
+        return Client(cluster), cluster
+
+    monkeypatch.setattr(sweep, "make_client", threads)
+    monkeypatch.setattr(life.steady, "run_life", refuses_900)
+    f = _sweep(tmp_path)
+    assert sweep.main([str(f), "-q"]) == 1
+    cap = capsys.readouterr()
+    assert "2 computed, 2 failed" in cap.out
+    failed = [line for line in cap.err.splitlines() if line.startswith("failed:")]
+    assert len(failed) == 2 and all("900" in x and "LifeError: planted" in x for x in failed)
+    rows = pq.read_table(tmp_path / "res.parquet").to_pylist()
+    assert [r["in:rig.damper.c_compression_Ns_per_m"] for r in rows] == [600, 600]
+    assert all("error" not in r for r in rows)
+    # --keep-going: still reported, still no row, but exit 0; only the failed two are tried again
+    assert sweep.main([str(f), "-q", "--keep-going"]) == 0
+    cap = capsys.readouterr()
+    assert "2 already done, 0 computed, 2 failed" in cap.out and "failed: configuration" in cap.err
+    # the engine fixed: the resume computes exactly the failed configurations
+    monkeypatch.setattr(life.steady, "run_life", real)
+    assert sweep.main([str(f), "-q"]) == 0
+    assert "2 already done, 2 computed, 0 failed" in capsys.readouterr().out
+    assert len(pq.read_table(tmp_path / "res.parquet").to_pylist()) == 4
+
+
+def test_rows_holding_an_error_from_earlier_versions_are_not_done(tmp_path):
+    import pyarrow as pa
+
+    from life.sweep import done_hashes, gather
+
+    out = tmp_path / "old.parquet"
+    pq.write_table(pa.Table.from_pylist([
+        {"config_hash": "a", "config_index": 0, "error": ""},
+        {"config_hash": "b", "config_index": 1, "error": "LifeError: temperature_fade"}]), out)
+    assert done_hashes(out) == {"a"}
+    assert gather(out) == 1
