@@ -95,10 +95,15 @@ class Histograms(_Model):
 
     @model_validator(mode="after")
     def _ranges(self) -> "Histograms":
-        for name in ("travel_range_m", "velocity_range_m_per_s"):
+        for name, width in (("travel_range_m", "travel_bin_m"), ("velocity_range_m_per_s", "velocity_bin_m_per_s")):
             lo, hi = getattr(self, name)
             if hi <= lo:
                 raise ValueError(f"{name}: upper end must be above the lower end")
+            n = (hi - lo) / getattr(self, width)
+            # a range that is no whole number of bins would silently stretch every bin
+            if abs(n - round(n)) > 1e-6 * max(1.0, n):
+                raise ValueError(f"{name}: [{lo}, {hi}] is {n:.4g} bins of {width} {getattr(self, width)}, "
+                                 "expected a whole number")
         return self
 
 

@@ -22,8 +22,9 @@ from life.settings import LifeSettings
 
 
 def bin_edges(lo: float, hi: float, width: float) -> np.ndarray:
+    """Edges lo, lo + w, …, hi of bins exactly `width` wide (the settings check the range is whole bins)."""
     n = max(1, int(round((hi - lo) / width)))
-    return np.linspace(lo, hi, n + 1)
+    return lo + width * np.arange(n + 1)
 
 
 def _at_join(last: tuple[float, float], first: tuple[float, float], threshold: float) -> tuple[int, int]:
