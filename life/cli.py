@@ -69,15 +69,19 @@ def main(argv: list[str]) -> int:
         program = load_program(args.program)
         run = load_run(args.run) if args.run else default_run()
         settings = load_settings(args.settings)
-        from life.report import format_report, honesty, life_report
-        from life.steady import run_life
+        from life.report import ensemble_report, format_report, honesty, life_report
+        from life.steady import run_ensemble, run_life
 
-        result = run_life(run, program, settings, shortcut=not args.full)
+        if settings.ensemble.members:  # every step tested for its regime from nudged entry states
+            ens = run_ensemble(run, program, settings, shortcut=not args.full)
+            result, report = ens.nominal, ensemble_report(ens)
+        else:
+            result = run_life(run, program, settings, shortcut=not args.full)
+            report = life_report(result)
         check = honesty(run, program, settings) if args.compare else None
     except (ConfigError, LifeError) as exc:
         print(f"camdrum life: {exc}", file=sys.stderr)
         return 2
-    report = life_report(result)
     report["run"] = args.run or f"{DEFAULT_RUN} with effects.wheel_lift (camdrum run's default plant)"
     print(format_report(report))
     if check is not None:

@@ -7,7 +7,7 @@ import numpy as np
 
 from drive_sim.plant.config import RunConfig
 from life.settings import LifeSettings
-from life.steady import LifeResult, StepResult, run_life
+from life.steady import EnsembleResult, LifeResult, StepResult, run_life
 from life.thermal import NAMES
 from networks.program_file import TestProgram
 
@@ -33,6 +33,81 @@ def _step_dict(s: StepResult) -> dict:
 
 def _thin(values: list[float], stride: int) -> list[float]:
     return [round(v, 4) for v in values[::stride]]
+
+
+BAND_KEYS = ("damage_spring", "damage_damper", "peak_compression_m", "bottoming_events")
+"""The figures an ensemble gives as a distribution (median and 5–95 % band)."""
+
+
+def _band(values: list[float]) -> dict:
+    v = np.asarray(values, dtype=float)
+    p5, med, p95 = np.percentile(v, [5.0, 50.0, 95.0])
+    return {"p5": float(p5), "median": float(med), "p95": float(p95), "min": float(v.min()), "max": float(v.max())}
+
+
+def _spread(values: list[float]) -> float:
+    """(max − min) / |median|: how far apart the entry states put a figure."""
+    v = np.asarray(values, dtype=float)
+    med = abs(float(np.median(v)))
+    return float(v.max() - v.min()) / med if med > 0 else float(v.max() - v.min())
+
+
+def regime(ens: EnsembleResult, j: int, figures: list[dict]) -> dict:
+    """Step `j`'s regime (periodic, period-k, chaotic, sensitive, transient only) and why, from the ensemble.
+
+    `figures` are the step's `tally.as_dict()` per run, the nominal first.
+    """
+    e = ens.nominal.settings.ensemble
+    conv = ens.nominal.settings.convergence
+    runs = ens.all
+    n = len(runs)
+    steps = [r.steps[j] for r in runs]
+    dmg = max(_spread([f[k] for f in figures]) for k in ("damage_spring", "damage_damper"))
+    peak = float(np.ptp([f["peak_compression_m"] for f in figures]))
+    bottoms = sorted({f["bottoming_events"] for f in figures})
+    agree = dmg <= e.spread_rel and peak <= e.spread_peak_m and len(bottoms) == 1
+    spread = f"damage spread {dmg * 100:.3g} %, peak spread {peak * 1000:.3g} mm over {n} entry states"
+    nominal = steps[0]
+    if nominal.steady in ("transient", "stop"):
+        name = "transient only"
+        why = ("the coast-down" if nominal.steady == "stop" else "the step ends during its ramp") + f"; {spread}"
+    elif not ens.nominal.shortcut:
+        name = "simulated" if agree else "sensitive"
+        why = f"every revolution simulated; {spread}"
+    elif any(s.steady != "periodic" for s in steps):
+        lost = sum(s.steady != "periodic" for s in steps)
+        name = "chaotic"
+        why = f"no period within {conv.max_revolutions} revolutions for {lost} of {n} entry states; {spread}"
+    elif len({s.period for s in steps}) > 1:
+        name = "sensitive"
+        why = f"the entry states settle on different responses (periods {sorted({s.period for s in steps})}); {spread}"
+    elif not agree:
+        name = "sensitive"
+        why = (f"all {n} entry states converge to period {nominal.period}, but their transients from the previous "
+               f"step's states differ; {spread}")
+    else:
+        k = nominal.period
+        name = "periodic" if k == 1 else f"period-{k}"
+        why = f"all {n} entry states converge to period {k}; {spread}"
+    distribution = not agree or name in ("chaotic", "sensitive")
+    return {"regime": name, "regime_reason": why, "distribution": distribution,
+            "spread": {"damage_rel": dmg, "peak_m": peak, "bottoming_events": bottoms},
+            "bands": {k: _band([f[k] for f in figures]) for k in BAND_KEYS}, "entry_states": n}
+
+
+def ensemble_report(ens: EnsembleResult) -> dict:
+    """The nominal run's report with each step's regime and, per step and in total, the ensemble's bands."""
+    rep = life_report(ens.nominal)
+    for j, step in enumerate(rep["steps"]):
+        figures = [step] + [r.steps[j].tally.as_dict() for r in ens.members]
+        step.update(regime(ens, j, figures))
+    totals = [rep["total"]] + [r.total.as_dict() for r in ens.members]
+    rep["total"]["bands"] = {k: _band([t[k] for t in totals]) for k in BAND_KEYS}
+    rep["total"]["distribution"] = any(s["distribution"] for s in rep["steps"])
+    rep["ensemble"] = {"entry_states": len(ens.all), "wall_s": round(ens.wall_s, 3),
+                       "settings": ens.nominal.settings.ensemble.model_dump(mode="json")}
+    rep["wall_s"] = round(ens.wall_s, 3)
+    return rep
 
 
 def life_report(result: LifeResult) -> dict:
@@ -85,14 +160,32 @@ def format_report(report: dict) -> str:
              f"{'step':>4} {'pass':>4} {'km/h':>5} {'rotations':>9} {'steady':>12} {'peak mm':>8} "
              f"{'bottom':>7} {'lift':>7} {'D spring':>10} {'D damper':>10} {'energy kJ':>10}"]
     for s in report["steps"]:
-        steady = s["steady"] + (f"/{s['period_revolutions']}" if s["period_revolutions"] > 1 else "")
+        steady = s.get("regime") or s["steady"] + (f"/{s['period_revolutions']}" if s["period_revolutions"] > 1 else "")
+        steady += "*" if s.get("distribution") else ""
         peak = s["peak_compression_m"]
         lines.append(f"{s['step'] or 'stop':>4} {s['cycle'] or '':>4} {s['speed_kmh']:>5g} {s['rotations']:>9} "
                      f"{steady:>12} {peak * 1000 if peak is not None else float('nan'):>8.2f} "
                      f"{s['bottoming_events']:>7} {s['lift_offs']:>7} {s['damage_spring']:>10.3g} "
                      f"{s['damage_damper']:>10.3g} {s['energy_damper_J'] / 1000:>10.1f}")
     stationary = [s for s in report["steps"] if s["steady"] == "stationary"]
-    if stationary:
+    marked = [s for s in report["steps"] if s.get("distribution")]
+    if "ensemble" in report:
+        lines += ["", f"regimes, from {report['ensemble']['entry_states']} entry states per step "
+                      "(* a distribution: the nominal figure is one sample of it):"]
+        for s in report["steps"]:
+            lines.append(f"  step {s['step'] or 'stop'} pass {s['cycle'] or '-'} {s['speed_kmh']:g} km/h: "
+                         f"{s['regime']}: {s['regime_reason']}")
+        for s in marked:
+            b = s["bands"]
+            lines.append(f"  * step {s['step'] or 'stop'} pass {s['cycle'] or '-'}: damage damper "
+                         f"{b['damage_damper']['median']:.4g} [{b['damage_damper']['p5']:.4g}, "
+                         f"{b['damage_damper']['p95']:.4g}], spring {b['damage_spring']['median']:.4g} "
+                         f"[{b['damage_spring']['p5']:.4g}, {b['damage_spring']['p95']:.4g}], peak "
+                         f"{b['peak_compression_m']['median'] * 1000:.2f} [{b['peak_compression_m']['p5'] * 1000:.2f}, "
+                         f"{b['peak_compression_m']['p95'] * 1000:.2f}] mm, bottoming "
+                         f"{b['bottoming_events']['median']:.0f} [{b['bottoming_events']['p5']:.0f}, "
+                         f"{b['bottoming_events']['p95']:.0f}] (median [5 %, 95 %])")
+    if stationary and "ensemble" not in report:
         sample = report["settings"]["convergence"]["sample_revolutions"]
         lines += ["", f"note: {len(stationary)} step(s) never repeat (stationary, a chaotic response): their figures "
                       f"stand on a sample of {sample} revolutions, and their peaks are the sample's; "
@@ -105,6 +198,13 @@ def format_report(report: dict) -> str:
               f"(whole history; {t['fatigue']['damper']['cycles']:.4g} damper cycles, "
               f"largest range {t['fatigue']['damper']['max_range_N']:.0f} N)",
               f"       damper energy {t['energy_damper_J'] / 1e6:.3f} MJ"]
+    if t.get("distribution"):
+        b = t["bands"]
+        lines.append(f"       over the entry states (median [5 %, 95 %]): damage spring {b['damage_spring']['median']:.4g} "
+                     f"[{b['damage_spring']['p5']:.4g}, {b['damage_spring']['p95']:.4g}], damper "
+                     f"{b['damage_damper']['median']:.4g} [{b['damage_damper']['p5']:.4g}, "
+                     f"{b['damage_damper']['p95']:.4g}], peak {b['peak_compression_m']['median'] * 1000:.2f} "
+                     f"[{b['peak_compression_m']['p5'] * 1000:.2f}, {b['peak_compression_m']['p95'] * 1000:.2f}] mm")
     th = report["thermal"]
     lines.append("heat: max " + ", ".join(f"{n} {v:.1f} °C" for n, v in zip(th["thermometers"], th["max_c"]))
                  + f"; cooling ({th['cooling_method']}) on {th['cooling_duty'] * 100:.1f} % of the time, "

@@ -83,6 +83,29 @@ class Convergence(_Model):
         return self
 
 
+class Ensemble(_Model):
+    """How each step is tested for sensitivity to its entry state.
+
+    `members` runs besides the nominal one each enter every step from their own
+    state nudged by up to ±`perturb_x_m` in the two positions and ±`perturb_v_m_per_s`
+    in the two velocities (seeded, uniform): the size of the convergence
+    tolerances, far below what a real bench repeats. A step whose members do not
+    agree within `spread_rel` (relative damage) and `spread_peak_m` is reported as
+    the ensemble's distribution, not as one number. 0 members: no test (one run).
+    `screen_members` run first: when every step of theirs is periodic with the
+    nominal period and agrees, the rest are not run (the cost stays flat).
+    """
+
+    members: int = Field(default=12, ge=0, le=1000)
+    screen_members: int = Field(default=2, ge=1, le=1000)
+    """Members run first; the rest only if some step is not periodic and agreed on by all of them."""
+    perturb_x_m: float = Field(default=1e-5, ge=0)
+    perturb_v_m_per_s: float = Field(default=1e-3, ge=0)
+    spread_rel: float = Field(default=0.01, gt=0)
+    spread_peak_m: float = Field(default=1e-4, gt=0)
+    seed: int = 0
+
+
 class Histograms(_Model):
     """Fixed bins, so histograms of steps, runs and sweep configurations add up."""
 
@@ -157,6 +180,7 @@ class LifeSettings(_Model):
     convergence: Convergence = Field(default_factory=Convergence)
     fatigue: Fatigue = Field(default_factory=Fatigue)
     histograms: Histograms = Field(default_factory=Histograms)
+    ensemble: Ensemble = Field(default_factory=Ensemble)
     drive: Drive = Field(default_factory=Drive)
     cooling: Cooling = Field(default_factory=Cooling)
     interlock: tuple[Thermometer, Thermometer, Thermometer, Thermometer] = Field(default_factory=_default_interlock)

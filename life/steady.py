@@ -29,7 +29,7 @@ import numpy as np
 
 from drive_sim.plant import quarter_car as qc
 from drive_sim.plant.config import RunConfig
-from life.mechanics import TWO_PI, LifeError, Mechanics, Segment
+from life.mechanics import STATE, TWO_PI, LifeError, Mechanics, Segment
 from life.settings import Convergence, LifeSettings
 from life.tally import Summary, Tally, join, summarize
 from life.thermal import ThermalModel, ThermalRecord
@@ -122,10 +122,12 @@ class LifeRun:
     """One program on one run file; `execute()` gives the `LifeResult`."""
 
     def __init__(self, run: RunConfig, program: TestProgram, settings: LifeSettings | None = None,
-                 shortcut: bool = True) -> None:
+                 shortcut: bool = True, perturb: np.random.Generator | None = None) -> None:
         self.settings = settings or LifeSettings()
         self.program = program
         self.shortcut = shortcut
+        self.perturb = perturb
+        """Nudges every step's entry state (an ensemble member); None: the nominal run."""
         self.mech = Mechanics(run, self.settings)
         self.thermal = ThermalModel(self.settings)
         self._fine = max(1, int(round(self.settings.thermal_step_s / self.settings.dt_s)))
@@ -179,6 +181,10 @@ class LifeRun:
         mech, conv = self.mech, self.settings.convergence
         step = StepResult(ps, Tally(self.settings), self.thermal.t_s, self.thermal.t_s)
         end_angle = ps.end_rotation * TWO_PI
+        if self.perturb is not None:
+            e = self.settings.ensemble
+            scale = np.array([e.perturb_x_m, e.perturb_v_m_per_s, e.perturb_x_m, e.perturb_v_m_per_s])
+            mech.y[list(STATE[:4])] += scale * self.perturb.uniform(-1.0, 1.0, 4)
         v = mech.surface_speed(ps.speed_kmh)
         seg = mech.ramp(v, end_angle)
         if seg is not None:
@@ -270,3 +276,50 @@ def run_life(run: RunConfig, program: TestProgram, settings: LifeSettings | None
     if not program.steps:
         raise LifeError("program: has no steps")
     return LifeRun(run, program, settings, shortcut).execute()
+
+
+@dataclass
+class EnsembleResult:
+    """The nominal run and the members that entered every step from nudged states."""
+
+    nominal: LifeResult
+    members: list[LifeResult]
+    wall_s: float
+
+    @property
+    def all(self) -> list[LifeResult]:
+        return [self.nominal, *self.members]
+
+
+def run_ensemble(run: RunConfig, program: TestProgram, settings: LifeSettings | None = None,
+                 shortcut: bool = True) -> EnsembleResult:
+    """`program` run nominally and by `settings.ensemble.members` runs with nudged step entries.
+
+    Each member carries its own state through the whole program, so a step's
+    transient starts from that member's end of the previous step: the ensemble of
+    transients starts from the ensemble of the previous step's states.
+    """
+    settings = settings or LifeSettings()
+    wall0 = time.perf_counter()
+    nominal = run_life(run, program, settings, shortcut)
+    e = settings.ensemble
+    seeds = np.random.SeedSequence(e.seed).spawn(e.members)
+    members: list[LifeResult] = []
+    for k, sd in enumerate(seeds):
+        if k == e.screen_members and shortcut and all(_agree(nominal, m, e) for m in members):
+            break  # the screen found every step periodic and insensitive: more members would agree too
+        members.append(LifeRun(run, program, settings, shortcut, np.random.default_rng(sd)).execute())
+    return EnsembleResult(nominal, members, time.perf_counter() - wall0)
+
+
+def _agree(a: LifeResult, b: LifeResult, e) -> bool:
+    """Every step of both periodic (or a ramp) with the same period, peaks and energy within the spreads."""
+    for sa, sb in zip(a.steps, b.steps):
+        if sa.steady != sb.steady or sa.period != sb.period or sa.steady not in ("periodic", "transient", "stop"):
+            return False
+        if abs(sa.tally.peak_compression_m - sb.tally.peak_compression_m) > e.spread_peak_m:
+            return False
+        ea, eb = sa.tally.energy_damper_J, sb.tally.energy_damper_J
+        if abs(ea - eb) > e.spread_rel * max(abs(ea), abs(eb), 1e-12):
+            return False
+    return True
