@@ -41,9 +41,12 @@ def unsupported(run: RunConfig) -> tuple[str, str] | None:
     Checked by `Mechanics` and by `camdrum sweep` before any task is sent, so a
     configuration the engine would refuse never reaches a worker.
     """
-    if run.effects.temperature_fade is not None:
-        return ("effects.temperature_fade", "is not supported by the life engine "
-                "(its damping drifts with the oil temperature, so a revolution never repeats)")
+    if run.base is not None:
+        return ("base", "is not supported by the life engine (it runs the program's speeds on the drum; "
+                "a measured base displacement has no drum)")
+    if run.forces:
+        return ("forces", "are not supported by the life engine (measured force inputs belong to a "
+                "recording's time line, not to the program's rotations)")
     return None
 
 
@@ -70,12 +73,25 @@ class Segment:
 class Mechanics:
     """The suspension of `run` on the drum, from static equilibrium and the drum at rest."""
 
-    def __init__(self, run: RunConfig, settings: LifeSettings) -> None:
+    def __init__(self, run: RunConfig, settings: LifeSettings, slow_fade: bool = True) -> None:
         if (why := unsupported(run)) is not None:
             raise LifeError(f"run file: {why[0]} {why[1]}")
         self.settings = settings
+        self.fade = run.effects.temperature_fade if slow_fade else None
+        """The damper's own heating (a slow state of the kernel, Y_TEMP) when moved on its own time scale;
+        None without a fade, or when the kernel integrates it with the rest (`slow_fade=False`)."""
         self.packed = pack(run)
         self.p = self.packed.p.copy()
+        if self.fade is not None:
+            # the kernel holds the damper temperature still (an infinite heat capacity); it moves on the
+            # slow time scale only, by the exact solution of its equation over the heat each segment gave
+            self.p[qc.P_FADE_C] = math.inf
+        self.fade_pending = [0.0, 0.0]
+        """Damper energy [J] and time [s] since the damper temperature was last moved."""
+        self.fade_moves = 0
+        self.fade_t_c = float(self.p[qc.P_FADE_T0])
+        """The damper temperature [°C] (the slow state). The kernel's Y_TEMP, at which the fast response is
+        solved, is set half a move ahead of it: the middle of the stretch it is held for."""
         self.rest = self.packed.args()[1:]
         self.y, self.jprev = initial_state(self.packed)
         self.dt_ns = int(round(settings.dt_s * 1e9))
@@ -92,6 +108,62 @@ class Mechanics:
         rate_supply_hz = 50.0 / settings.drive.accel_s_per_50hz
         self.accel = rate_supply_hz / SUPPLY_HZ_PER_DRUM_HZ * self.circumference  # [m/s²]
         self.decel = 50.0 / settings.drive.decel_s_per_50hz / SUPPLY_HZ_PER_DRUM_HZ * self.circumference
+
+    def _fade_after(self, power_w: float, t_s: float) -> float:
+        """Damper temperature [°C] after `t_s` at constant dissipation `power_w` (the kernel's Y_TEMP equation,
+        C·dT/dt = P − G·(T − T0), solved exactly for constant P)."""
+        f, temp = self.fade, self.fade_t_c
+        if f.G_W_per_K == 0.0:
+            return temp + power_w * t_s / f.C_J_per_K
+        t_inf = f.T0_C + power_w / f.G_W_per_K
+        return t_inf + (temp - t_inf) * math.exp(-f.G_W_per_K * t_s / f.C_J_per_K)
+
+    def fade_note(self, energy_J: float, duration_s: float, step_K: float) -> None:
+        """A simulated segment's heat; moves the damper temperature once it adds up to `step_K`."""
+        self.fade_pending[0] += energy_J
+        self.fade_pending[1] += duration_s
+        if self._pending_change() >= step_K:
+            self.fade_settle()
+
+    def _pending_change(self) -> float:
+        e, t = self.fade_pending
+        return abs(self._fade_after(e / t, t) - self.fade_t_c) if t > 0 else 0.0
+
+    def fade_settle(self) -> None:
+        """Move the damper temperature over the heat noted since the last move."""
+        e, t = self.fade_pending
+        if t > 0:
+            self._fade_move(self._fade_after(e / t, t))
+        self.fade_pending = [0.0, 0.0]
+
+    def _fade_move(self, new_c: float) -> None:
+        # held until the next move, which is about as large as this one: solve at its middle
+        self.y[qc.Y_TEMP] = new_c + 0.5 * (new_c - self.fade_t_c)
+        self.fade_t_c = new_c
+        self.fade_moves += 1
+
+    def fade_blocks(self, energy_J: float, duration_s: float, step_K: float) -> int:
+        """How many repeats of a block (its damper energy and duration) move the damper temperature
+        by at most `step_K` [K]; very many when it has settled."""
+        p, temp = energy_J / duration_s, self.fade_t_c
+        per_block = abs(self._fade_after(p, duration_s) - temp)
+        if per_block <= 0.0:
+            return 1 << 62
+        lo, hi = 1, max(1, int(step_K / per_block))
+        # the exponential slows down: the count at the first block's rate is a lower bound; grow it
+        while abs(self._fade_after(p, 2 * hi * duration_s) - temp) <= step_K and hi < 1 << 40:
+            hi *= 2
+        while lo < hi:
+            mid = (lo + hi + 1) // 2
+            if abs(self._fade_after(p, mid * duration_s) - temp) <= step_K:
+                lo = mid
+            else:
+                hi = mid - 1
+        return lo
+
+    def fade_advance(self, energy_J: float, duration_s: float, repeats: int) -> None:
+        """The damper temperature after `repeats` blocks, the fast state left where it is."""
+        self._fade_move(self._fade_after(energy_J / duration_s, repeats * duration_s))
 
     def surface_speed(self, speed_kmh: float) -> float:
         """Drum surface speed [m/s] for a program speed [km/h]."""

@@ -26,7 +26,7 @@ def _step_dict(s: StepResult) -> dict:
     return {"index": ps.index, "step": ps.step, "cycle": ps.cycle, "speed_kmh": ps.speed_kmh,
             "rotations": ps.rotations, "steady": s.steady, "period_revolutions": s.period,
             "simulated_revolutions": round(s.simulated_revolutions, 6),
-            "repeated_revolutions": s.repeated_revolutions,
+            "repeated_revolutions": s.repeated_revolutions, "fade_resolves": s.resolves,
             "t_start_s": s.t_start_s, "t_end_s": s.t_end_s,
             **{k: _finite(v) if isinstance(v, float) else v for k, v in t.items()}}
 

@@ -75,6 +75,9 @@ class Convergence(_Model):
     max_period: int = Field(default=4, ge=1, le=50)
     max_revolutions: int = Field(default=60, ge=2, le=100_000)
     sample_revolutions: int = Field(default=20, ge=1, le=10_000)
+    fade_step_K: float = Field(default=2.0, gt=0)
+    """With effects.temperature_fade: the damper temperature moves at most this much [K] between two
+    re-solves of the fast periodic response (the slow state's time scale)."""
 
     @model_validator(mode="after")
     def _sample_fits(self) -> "Convergence":

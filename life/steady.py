@@ -75,6 +75,8 @@ class StepResult:
     """periodic | stationary | transient (the step ended during its ramp) | simulated (every revolution:
     no shortcut asked, or none found before the step ended)."""
     period: int = 0
+    resolves: int = 0
+    """Times the fast periodic response was solved again as the slow damper temperature moved (fade)."""
     simulated_revolutions: float = 0.0
     repeated_revolutions: int = 0
     block_angle: list[float] = field(default_factory=list)
@@ -128,7 +130,7 @@ class LifeRun:
         self.shortcut = shortcut
         self.perturb = perturb
         """Nudges every step's entry state (an ensemble member); None: the nominal run."""
-        self.mech = Mechanics(run, self.settings)
+        self.mech = Mechanics(run, self.settings, slow_fade=shortcut)
         self.thermal = ThermalModel(self.settings)
         self._fine = max(1, int(round(self.settings.thermal_step_s / self.settings.dt_s)))
         self._road_nm = 0.0
@@ -168,6 +170,8 @@ class LifeRun:
         s = summarize(seg, self.settings)
         step.tally.add(s)
         step.simulated_revolutions += seg.revolutions
+        if self.mech.fade is not None:
+            self.mech.fade_note(seg.energy_damper_J, seg.duration_s, self.settings.convergence.fade_step_K)
         self._heat(seg, s)
         self._mark()
         return s
@@ -192,12 +196,15 @@ class LifeRun:
         if mech.speed == v and mech.angle < end_angle - ANGLE_EPS:
             states = [mech.state()]
             recent: deque[tuple[Summary, Segment]] = deque(maxlen=max(conv.max_period, conv.sample_revolutions))
-            revs = 0
+            revs, moves = 0, mech.fade_moves
             while mech.angle + TWO_PI <= end_angle + ANGLE_EPS:
                 seg = mech.revolution()
                 recent.append((self._take(seg, step), seg))
-                states.append(mech.state())
                 revs += 1
+                if mech.fade_moves != moves:  # the slow temperature moved: converge again from here
+                    states, moves = [], mech.fade_moves
+                    step.resolves += 1
+                states.append(mech.state())
                 if not self.shortcut:
                     continue
                 k = periodic_after(states, conv)
@@ -205,9 +212,13 @@ class LifeRun:
                 if not k and revs >= conv.max_revolutions:
                     k, kind = conv.sample_revolutions, "stationary"
                 if k:
-                    step.steady, step.period = kind, k
-                    self._repeat(step, list(recent)[-k:], end_angle)
-                    break
+                    if not step.period or kind == "stationary":
+                        step.steady, step.period = kind, k
+                    if self._repeat(step, list(recent)[-k:], end_angle):
+                        break
+                    # the slow temperature moved: re-solve the fast response from where it stands
+                    step.resolves += 1
+                    states, revs, moves = [mech.state()], 0, mech.fade_moves
             if revs and not step.period:
                 step.steady = "simulated"  # whole revolutions at speed, and no period found in them
             while mech.angle + TWO_PI <= end_angle + ANGLE_EPS:
@@ -220,19 +231,30 @@ class LifeRun:
         step.t_end_s = self.thermal.t_s
         return step
 
-    def _repeat(self, step: StepResult, block: list[tuple[Summary, Segment]], end_angle: float) -> None:
-        """The last `len(block)` revolutions stand for the whole periods left in the step."""
+    def _repeat(self, step: StepResult, block: list[tuple[Summary, Segment]], end_angle: float) -> bool:
+        """The last `len(block)` revolutions stand for the whole periods left in the step (True), or,
+        with a temperature fade, for as many as keep the damper temperature within
+        `convergence.fade_step_K` (False: the fast response must be solved again there)."""
         k = len(block)
         whole = int(math.floor((end_angle - self.mech.angle) / TWO_PI + ANGLE_EPS))
         q = whole // k
         if q <= 0:
-            return
+            return True
         summary = join([s for s, _ in block], self.settings)
+        done = True
+        if self.mech.fade is not None:
+            self.mech.fade_settle()
+            q_fade = self.mech.fade_blocks(summary.energy_damper_J, summary.duration_s,
+                                           self.settings.convergence.fade_step_K)
+            if q_fade < q:
+                q, done = max(q_fade, 1), False
+            self.mech.fade_advance(summary.energy_damper_J, summary.duration_s, q)
         step.tally.add(summary, q)
-        step.repeated_revolutions = q * k
+        step.repeated_revolutions += q * k
         self.thermal.advance(q * summary.duration_s, summary.damper_heat_w, summary.motor_heat_w)
         self.mech.angle += q * k * TWO_PI
         self._mark()
+        return done
 
     @staticmethod
     def _trace(step: StepResult, segs: list[Segment]) -> None:

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 from drive_sim.plant.config import load_run
-from life.mechanics import LifeError
 from life.report import HONESTY_GOALS, format_report, honesty, life_report
 from life.settings import Convergence, LifeSettings, Thermometer
 from life.steady import periodic_after, run_life, schedule
@@ -84,14 +83,6 @@ def test_a_response_that_never_repeats_is_sampled_and_said_so():
     assert rep["steps"][0]["steady"] == "stationary"
     assert rep["total"]["lift_offs"] > 0
     assert "1 step(s) never repeat (stationary" in format_report(rep) and "sample of 4 revolutions" in format_report(rep)
-
-
-def test_temperature_fade_is_refused(quarter_car, short_program):
-    run = quarter_car.with_values({"effects.temperature_fade.alpha_per_K": 0.01,
-                                   "effects.temperature_fade.C_J_per_K": 400.0,
-                                   "effects.temperature_fade.G_W_per_K": 4.0})
-    with pytest.raises(LifeError, match="temperature_fade"):
-        run_life(run, short_program)
 
 
 def test_report_is_json_ready_and_complete(quarter_car, short_program):

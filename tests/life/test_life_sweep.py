@@ -251,22 +251,32 @@ def test_without_out_the_results_go_under_camdrum_out(tmp_path, monkeypatch, cap
     assert "camdrum-out/sweep.parquet: is a folder" in capsys.readouterr().err
 
 
-def test_a_parameter_the_engine_cannot_honour_is_refused_before_any_work_is_sent(tmp_path, capsys):
-    """Issue 26 item 3: effects.temperature_fade.* passed validation and failed on the workers."""
+def test_a_run_the_engine_cannot_honour_is_refused_before_any_work_is_sent(tmp_path, capsys):
+    """Issue 26 item 3: what the life engine would refuse never reaches a worker (exit 2, no cluster)."""
     import life.sweep as sweep
 
-    f = _sweep(tmp_path, extra="")
-    f.write_text(f.read_text().replace("parameters:\n", "parameters:\n  effects.temperature_fade.alpha_per_K: "
-                                       "{values: [0.003]}\n"
-                                       "  effects.temperature_fade.C_J_per_K: {values: [400]}\n"
-                                       "  effects.temperature_fade.G_W_per_K: {values: [2]}\n"))
-    with pytest.raises(SweepFileError, match=r"parameters.effects.temperature_fade.alpha_per_K: .*not supported"):
+    run = tmp_path / "forced.yaml"
+    run.write_text((EXAMPLES / "quarter_car.yaml").read_text() + "forces:\n  - {column: f_N}\n")
+    f = _sweep(tmp_path)
+    f.write_text(f.read_text().replace(str(EXAMPLES / "quarter_car.yaml"), str(run)))
+    with pytest.raises(SweepFileError, match=r"configuration 0 .*forces are not supported by the life engine"):
         payloads(load_spec(f), tmp_path)
     assert sweep.main([str(f), "--dry-run"]) == 2  # refused before the listing, so before any cluster
-    assert "temperature_fade" in capsys.readouterr().err
-    # evaluate: simulate honours the fade, so there it is a parameter like any other
+    assert "forces are not supported" in capsys.readouterr().err
+    # evaluate: simulate takes the run as it is
     f.write_text(f.read_text().replace("out: res.parquet", "evaluate: simulate\nout: res.parquet"))
     assert len(payloads(load_spec(f), tmp_path)) == 4
+
+
+def test_temperature_fade_is_a_parameter_the_engine_honours(tmp_path):
+    """It was refused on the workers and written as a row holding only `error`; now life solves it."""
+    f = _sweep(tmp_path)
+    f.write_text(f.read_text().replace("parameters:\n", "parameters:\n"
+                 "  effects.temperature_fade.alpha_per_K: {values: [0.003]}\n"
+                 "  effects.temperature_fade.C_J_per_K: {values: [400]}\n"
+                 "  effects.temperature_fade.G_W_per_K: {values: [2]}\n"))
+    tasks = payloads(load_spec(f), tmp_path)
+    assert len(tasks) == 4 and tasks[0]["run"]["effects"]["temperature_fade"]["alpha_per_K"] == 0.003
 
 
 def test_a_failed_configuration_is_a_failure_retried_on_resume(tmp_path, monkeypatch, capsys):
