@@ -23,6 +23,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--settings", default=None, help="life settings YAML: S–N curves, cooling, limits, tolerances")
     p.add_argument("--json", metavar="FILE", help="write the full report (histograms, rainflow, curve) as JSON")
     p.add_argument("--plots", metavar="DIR", help="write the plots (PNG) into this folder")
+    p.add_argument("--durability", metavar="FILE.yaml", default=None,
+                   help="S–N curves, mean-stress correction, gate and bins per channel: damage, DEL, life in "
+                        "repeats, level crossings and rainflow matrices in the report")
+    p.add_argument("--export", metavar="DIR", default=None,
+                   help="write cycles and matrices (CSV, and Parquet with pyarrow; needs --durability) and each "
+                        "step's periodic time history (CSV with a header) into this folder")
     p.add_argument("--full", action="store_true", help="simulate every revolution (no steady-state shortcut)")
     p.add_argument("--compare", action="store_true",
                    help="also simulate in full and print the shortcut's measured differences")
@@ -60,6 +66,21 @@ def _check_outputs(json_file: str | None, plots: str | None) -> str | None:
     return None
 
 
+def _export(result, dfile, folder: Path) -> list[Path]:
+    from life.durability import export, export_histories
+
+    def label(s) -> str:
+        return f"p{s.planned.cycle}s{s.planned.step}" if s.planned.step else "stop"
+
+    paths = []
+    if dfile is not None:
+        paths += export(result.total, [(label(s), s.tally) for s in result.steps], dfile, folder)
+    dt = result.settings.dt_s
+    paths += export_histories([(label(s), s.planned.speed_kmh, s.repeated_revolutions // max(s.period, 1) + 1,
+                                s.block_channels, dt) for s in result.steps], folder)
+    return paths
+
+
 def main(argv: list[str]) -> int:
     args = _parser().parse_args(argv)
     if (problem := _check_outputs(args.json, args.plots)) is not None:
@@ -69,6 +90,9 @@ def main(argv: list[str]) -> int:
         program = load_program(args.program)
         run = load_run(args.run) if args.run else default_run()
         settings = load_settings(args.settings)
+        from life.durability import load_durability
+
+        dfile = load_durability(args.durability) if args.durability else None
         from life.report import ensemble_report, format_report, honesty, life_report
         from life.steady import run_ensemble, run_life
 
@@ -83,6 +107,10 @@ def main(argv: list[str]) -> int:
         print(f"camdrum life: {exc}", file=sys.stderr)
         return 2
     report["run"] = args.run or f"{DEFAULT_RUN} with effects.wheel_lift (camdrum run's default plant)"
+    if dfile is not None:
+        from life.durability import durability_report
+
+        report["durability"] = durability_report(result.total, [s.tally for s in result.steps], dfile)
     print(format_report(report))
     if check is not None:
         report["honesty"] = check
@@ -93,6 +121,9 @@ def main(argv: list[str]) -> int:
     try:  # the report first: it holds everything the plots show
         if args.json:
             Path(args.json).write_text(json.dumps(report, indent=1))
+        if args.export:
+            paths = _export(result, dfile, Path(args.export))
+            print(f"export: {len(paths)} files in {args.export}")
         if args.plots:
             from life.plots import write_plots
 

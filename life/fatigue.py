@@ -74,6 +74,31 @@ def _count(seq: np.ndarray) -> tuple[list[float], list[float]]:
     return ranges, counts
 
 
+def _from_to(seq: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    frm, to, counts = [], [], []
+    for rng, _mean, count, i, j in rainflow.extract_cycles(seq.tolist()):
+        if rng == 0.0:
+            continue
+        frm.append(seq[i])
+        to.append(seq[j])
+        counts.append(count)
+    return np.asarray(frm, dtype=float), np.asarray(to, dtype=float), np.asarray(counts, dtype=float)
+
+
+def cycles_from_to(history: LoadHistory) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rainflow cycles of the whole history as (from, to, count): the same cycles as `cycles`,
+    with where each starts and ends (for from–to and range–mean matrices)."""
+    if not history.pieces:
+        return np.empty(0), np.empty(0), np.empty(0)
+    parts = [_from_to(np.concatenate([p.points for p in history.pieces]))]
+    for p in history.pieces:
+        if p.repeat > 1:
+            k = int(np.argmax(p.points))
+            f, t, c = _from_to(np.concatenate((p.points[k:], p.points[:k], p.points[k:k + 1])))
+            parts.append((f, t, c * (p.repeat - 1)))
+    return tuple(np.concatenate([q[i] for q in parts]) for i in range(3))
+
+
 def closed_cycles(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Cycles one more period of a repeating block adds: the block closed on itself, from its maximum."""
     k = int(np.argmax(points))

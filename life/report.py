@@ -205,6 +205,12 @@ def format_report(report: dict) -> str:
                      f"{b['damage_damper']['median']:.4g} [{b['damage_damper']['p5']:.4g}, "
                      f"{b['damage_damper']['p95']:.4g}], peak {b['peak_compression_m']['median'] * 1000:.2f} "
                      f"[{b['peak_compression_m']['p5'] * 1000:.2f}, {b['peak_compression_m']['p95'] * 1000:.2f}] mm")
+    for name, d in report.get("durability", {}).items():
+        t = d["total"]
+        life = f"{t['life_repeats']:.4g} repeats of the program" if t["life_repeats"] else "no damage"
+        lines.append(f"durability {name}: damage {t['damage']:.4g} (S–N with knee, mean-stress corrected), "
+                     f"DEL {t['damage_equivalent_range']:.4g} at {t['reference_cycles']:.3g} cycles, life {life} "
+                     f"(scatter {t['scatter']:g}); {t['cycles']:.4g} cycles, {t['gated_cycles']:.4g} below the gate")
     th = report["thermal"]
     lines.append("heat: max " + ", ".join(f"{n} {v:.1f} °C" for n, v in zip(th["thermometers"], th["max_c"]))
                  + f"; cooling ({th['cooling_method']}) on {th['cooling_duty'] * 100:.1f} % of the time, "

@@ -91,8 +91,9 @@ class Ensemble(_Model):
 
     `members` runs besides the nominal one each enter every step from their own
     state nudged by up to ±`perturb_x_m` in the two positions and ±`perturb_v_m_per_s`
-    in the two velocities (seeded, uniform): the size of the convergence
-    tolerances, far below what a real bench repeats. A step whose members do not
+    in the two velocities (seeded, uniform): 0.1 mm and 1 cm/s, ten times the
+    convergence tolerances and below what a real bench repeats (a drive ramp
+    nudged by 2e-5 s moves a step's entry by more). A step whose members do not
     agree within `spread_rel` (relative damage) and `spread_peak_m` is reported as
     the ensemble's distribution, not as one number. 0 members: no test (one run).
     `screen_members` run first: when every step of theirs is periodic with the
@@ -102,8 +103,8 @@ class Ensemble(_Model):
     members: int = Field(default=12, ge=0, le=1000)
     screen_members: int = Field(default=2, ge=1, le=1000)
     """Members run first; the rest only if some step is not periodic and agreed on by all of them."""
-    perturb_x_m: float = Field(default=1e-5, ge=0)
-    perturb_v_m_per_s: float = Field(default=1e-3, ge=0)
+    perturb_x_m: float = Field(default=1e-4, ge=0)
+    perturb_v_m_per_s: float = Field(default=1e-2, ge=0)
     spread_rel: float = Field(default=0.01, gt=0)
     spread_peak_m: float = Field(default=1e-4, gt=0)
     seed: int = 0

@@ -31,7 +31,7 @@ from drive_sim.plant import quarter_car as qc
 from drive_sim.plant.config import RunConfig
 from life.mechanics import STATE, TWO_PI, LifeError, Mechanics, Segment
 from life.settings import Convergence, LifeSettings
-from life.tally import Summary, Tally, join, summarize
+from life.tally import CHANNELS, Summary, Tally, join, summarize
 from life.thermal import ThermalModel, ThermalRecord
 from networks.program_file import TestProgram
 
@@ -84,6 +84,8 @@ class StepResult:
     block_travel_m: list[float] = field(default_factory=list)
     block_road_m: list[float] = field(default_factory=list)
     """Road height under the wheel [m]: where the cams are."""
+    block_channels: np.ndarray = field(default_factory=lambda: np.empty((0, len(CHANNELS))))
+    """The last period's CHANNELS, every integrator step (the time history an export writes)."""
 
 
 @dataclass
@@ -263,6 +265,7 @@ class LifeRun:
         The angle is the drum's own (0 where the cams' s is 0), so steps at different
         speeds line up over the same cams.
         """
+        step.block_channels = np.concatenate([s.rows[:, list(CHANNELS.values())] for s in segs])
         travel = np.concatenate([s.rows[:, qc.O_TRAVEL] for s in segs])
         road = np.concatenate([s.rows[:, qc.O_ROAD] for s in segs])
         stride = max(1, travel.size // BLOCK_TRACE_POINTS)

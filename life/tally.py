@@ -21,6 +21,11 @@ from life.mechanics import Segment
 from life.settings import LifeSettings
 
 
+CHANNELS = {"spring_force_N": qc.O_SPRING_F, "damper_force_N": qc.O_DAMPER_F, "tire_force_N": qc.O_TIRE_F,
+            "travel_m": qc.O_TRAVEL}
+"""The load channels whose whole history is kept (as turning points) for rainflow counting."""
+
+
 def bin_edges(lo: float, hi: float, width: float) -> np.ndarray:
     """Edges lo, lo + w, …, hi of bins exactly `width` wide (the settings check the range is whole bins)."""
     n = max(1, int(round((hi - lo) / width)))
@@ -39,8 +44,8 @@ class Summary:
     velocity_hist_s: np.ndarray
     outside_s: tuple[float, float]
     """Time with travel, and with velocity, outside the histogram ranges [s]."""
-    spring_tp: np.ndarray
-    damper_tp: np.ndarray
+    tp: dict[str, np.ndarray]
+    """Turning points of each of CHANNELS."""
     peak_compression_m: float
     peak_rebound_m: float
     peak_velocity_m_per_s: float
@@ -80,7 +85,7 @@ def summarize(seg: Segment, settings: LifeSettings) -> Summary:
     n = travel.size
     return Summary(
         travel_hist_s=t_hist, velocity_hist_s=v_hist, outside_s=(float(w[out_t].sum()), float(w[out_v].sum())),
-        spring_tp=turning_points(rows[:, qc.O_SPRING_F]), damper_tp=turning_points(rows[:, qc.O_DAMPER_F]),
+        tp={name: turning_points(rows[:, col]) for name, col in CHANNELS.items()},
         peak_compression_m=float(travel.max()) if n else -math.inf,
         peak_rebound_m=float(travel.min()) if n else math.inf,
         peak_velocity_m_per_s=float(np.abs(vel).max()) if n else 0.0,
@@ -104,8 +109,7 @@ def join(parts: list[Summary], settings: LifeSettings) -> Summary:
     return Summary(
         travel_hist_s=sum(p.travel_hist_s for p in parts), velocity_hist_s=sum(p.velocity_hist_s for p in parts),
         outside_s=(sum(p.outside_s[0] for p in parts), sum(p.outside_s[1] for p in parts)),
-        spring_tp=turning_points(np.concatenate([p.spring_tp for p in parts])),
-        damper_tp=turning_points(np.concatenate([p.damper_tp for p in parts])),
+        tp={name: turning_points(np.concatenate([p.tp[name] for p in parts])) for name in CHANNELS},
         peak_compression_m=max(p.peak_compression_m for p in parts),
         peak_rebound_m=min(p.peak_rebound_m for p in parts),
         peak_velocity_m_per_s=max(p.peak_velocity_m_per_s for p in parts),
@@ -131,7 +135,8 @@ class Tally:
         self.travel_hist_s = np.zeros(self.travel_edges.size - 1)
         self.velocity_hist_s = np.zeros(self.velocity_edges.size - 1)
         self.outside_s = np.zeros(2)
-        self.spring, self.damper = LoadHistory(), LoadHistory()
+        self.histories = {name: LoadHistory() for name in CHANNELS}
+        self.spring, self.damper = self.histories["spring_force_N"], self.histories["damper_force_N"]
         self.peak_compression_m, self.peak_rebound_m = -math.inf, math.inf
         self.peak_velocity_m_per_s = self.peak_spring_force_N = self.peak_damper_force_N = 0.0
         self.peak_tire_force_N = -math.inf
@@ -159,8 +164,8 @@ class Tally:
         self.travel_hist_s += repeat * s.travel_hist_s
         self.velocity_hist_s += repeat * s.velocity_hist_s
         self.outside_s += repeat * np.asarray(s.outside_s)
-        self.spring.add(s.spring_tp, repeat)
-        self.damper.add(s.damper_tp, repeat)
+        for name, h in self.histories.items():
+            h.add(s.tp[name], repeat)
         self.peak_compression_m = max(self.peak_compression_m, s.peak_compression_m)
         self.peak_rebound_m = min(self.peak_rebound_m, s.peak_rebound_m)
         self.peak_velocity_m_per_s = max(self.peak_velocity_m_per_s, s.peak_velocity_m_per_s)
@@ -193,8 +198,8 @@ class Tally:
         self.outside_s += other.outside_s
         self.travel_hist_s += other.travel_hist_s
         self.velocity_hist_s += other.velocity_hist_s
-        self.spring.extend(other.spring)
-        self.damper.extend(other.damper)
+        for name, h in self.histories.items():
+            h.extend(other.histories[name])
         self.peak_compression_m = max(self.peak_compression_m, other.peak_compression_m)
         self.peak_rebound_m = min(self.peak_rebound_m, other.peak_rebound_m)
         for name in ("peak_velocity_m_per_s", "peak_spring_force_N", "peak_damper_force_N", "peak_tire_force_N"):
