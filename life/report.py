@@ -40,9 +40,21 @@ BAND_KEYS = ("damage_spring", "damage_damper", "peak_compression_m", "bottoming_
 
 
 def _band(values: list[float]) -> dict:
+    """Median, and the 5–95 % band a further run from a nearby entry state falls in.
+
+    The band is the Student-t prediction interval of the n runs (mean ± t₀.₉₅,ₙ₋₁·s·√(1 + 1/n)):
+    the empirical 5 and 95 % points of a dozen runs are too narrow for the next one, since
+    they are estimated from those same few runs. The runs' own min and max are given beside it.
+    """
+    from scipy.stats import t as student_t
+
     v = np.asarray(values, dtype=float)
-    p5, med, p95 = np.percentile(v, [5.0, 50.0, 95.0])
-    return {"p5": float(p5), "median": float(med), "p95": float(p95), "min": float(v.min()), "max": float(v.max())}
+    n, med = v.size, float(np.median(v))
+    if n < 2:
+        return {"p5": med, "median": med, "p95": med, "min": med, "max": med}
+    half = float(student_t.ppf(0.95, n - 1) * v.std(ddof=1) * np.sqrt(1.0 + 1.0 / n))
+    return {"p5": float(v.mean() - half), "median": med, "p95": float(v.mean() + half),
+            "min": float(v.min()), "max": float(v.max())}
 
 
 def _spread(values: list[float]) -> float:
