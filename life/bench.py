@@ -96,7 +96,8 @@ def _sig(x: float) -> float:
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="camdrum bench life", description=__doc__.split("\n\n")[0])
     ap.add_argument("--json", action="store_true")
-    ap.add_argument("--quick", action="store_true", help="the point tire only, no 180-ray run")
+    ap.add_argument("--quick", action="store_true",
+                    help="the point tire only: no 180-ray run, and none of the reference figures (minutes of full runs)")
     args = ap.parse_args(argv)
     point = _life_100k("quarter_car.yaml")
     check = honesty(load_run(EXAMPLES / "quarter_car.yaml"), load_program(HERE / "programs" / "life_reduced.yaml"))
@@ -105,6 +106,7 @@ def main(argv: list[str]) -> int:
         "life_100k_rotations_cpu_s": point["cpu_s"],
         "life_100k_simulated_revolutions": point["simulated_revolutions"],
         "life_100k_test_hours": point["test_h"],
+        "life_100k_entry_states": point["entry_states"],
     }
     if not args.quick:
         area = _life_100k("front_fork.yaml")
@@ -126,12 +128,14 @@ def main(argv: list[str]) -> int:
                   "full_vs_life_peak_travel_mm": HONESTY_GOALS["peak_travel_mm"],
                   "full_vs_life_temp_error_c": HONESTY_GOALS["temperature_c"]},
     }
+    if args.quick:
+        print_figures(figures, args.json)
+        return 0
     periodic = against_reference(load_run(EXAMPLES / "quarter_car.yaml"),
                                  load_program(HERE / "programs" / "life_reduced.yaml"))
     fade = against_reference(load_run(EXAMPLES / "quarter_car.yaml").with_values(FADE), parse_program(FADE_PROGRAM))
     chaos = chaotic_coverage()
     figures |= {
-        "life_100k_entry_states": point["entry_states"],
         "periodic_damage_error_vs_reference": _sig(periodic["damage_error"]),
         "periodic_peak_error_vs_reference_mm": _sig(periodic["peak_error_mm"]),
         "periodic_life_s": periodic["life_s"], "periodic_reference_s": periodic["reference_s"],
