@@ -206,6 +206,9 @@ RUNS: dict[str, Run | list[Run]] = {
     "camdrum life front_fork --run drive_sim/plant/examples/front_fork.yaml --json life.json --plots life_plots": Run(
         files=("life.json", "life_plots"), timeout_s=180),
     "camdrum life demo": Run(timeout_s=180),
+    "camdrum life demo --durability examples/durability.yaml --export durability_out": Run(
+        files=("durability_out/cycles.csv", "durability_out/matrices.csv", "durability_out/histories.csv"),
+        timeout_s=180),
     "camdrum life my_program.yaml --run my_fork.yaml --settings my_life.yaml --compare": Run(
         "camdrum life examples/program.yaml --run drive_sim/plant/examples/front_fork.yaml "
         "--settings examples/life_settings.yaml --compare", timeout_s=240, why="my_*: the shipped examples"),
