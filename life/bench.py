@@ -29,6 +29,7 @@ from pathlib import Path
 
 from drive_sim.plant.config import load_run
 from life.reference import reference
+from life.settings import Ensemble, LifeSettings
 from life.report import HONESTY_GOALS, honesty
 from life.steady import run_ensemble, run_life
 from networks.program_file import load_program, parse_program
@@ -68,7 +69,8 @@ def chaotic_coverage(runs: int = 20) -> dict:
     from life.report import ensemble_report
 
     run, program = default_run(), parse_program(CHAOTIC)
-    rep = ensemble_report(run_ensemble(run, program))
+    # 13 entry states: more than the default's 9, since the figure is the band's coverage itself
+    rep = ensemble_report(run_ensemble(run, program, LifeSettings(ensemble=Ensemble(members=12))))
     band = rep["total"]["bands"]["damage_damper"]
     refs = [reference(run, program, ramp_s_per_50hz=5.0 + 2e-5 * k).damage_damper for k in range(1, runs + 1)]
     inside = sum(band["p5"] <= r <= band["p95"] for r in refs)

@@ -86,10 +86,15 @@ def regime(ens: EnsembleResult, j: int, figures: list[dict]) -> dict:
     elif not ens.nominal.shortcut:
         name = "simulated" if agree else "sensitive"
         why = f"every revolution simulated; {spread}"
-    elif any(s.steady != "periodic" for s in steps):
-        lost = sum(s.steady != "periodic" for s in steps)
+    elif any(s.steady == "stationary" for s in steps):
+        lost = sum(s.steady == "stationary" for s in steps)
         name = "chaotic"
         why = f"no period within {conv.max_revolutions} revolutions for {lost} of {n} entry states; {spread}"
+    elif any(s.steady != "periodic" for s in steps):
+        # the step ran out before a period showed: every revolution of it was simulated
+        name = "transient only"
+        why = (f"the step ended after {nominal.simulated_revolutions:.0f} revolutions, before a period could be "
+               f"found; {spread}")
     elif len({s.period for s in steps}) > 1:
         name = "sensitive"
         why = f"the entry states settle on different responses (periods {sorted({s.period for s in steps})}); {spread}"

@@ -100,7 +100,7 @@ class Ensemble(_Model):
     nominal period and agrees, the rest are not run (the cost stays flat).
     """
 
-    members: int = Field(default=12, ge=0, le=1000)
+    members: int = Field(default=8, ge=0, le=1000)
     screen_members: int = Field(default=2, ge=1, le=1000)
     """Members run first; the rest only if some step is not periodic and agreed on by all of them."""
     perturb_x_m: float = Field(default=1e-4, ge=0)

@@ -151,7 +151,8 @@ RUNS: dict[str, Run | list[Run]] = {
     "camdrum bench comm --json": Run("camdrum bench comm --json --quick", timeout_s=180, why=SHORT_BENCH),
     "camdrum life PROGRAM --run RUN.yaml --json R.json --plots DIR": Run(
         "camdrum life examples/program.yaml --run drive_sim/plant/examples/front_fork.yaml --json R.json --plots DIR",
-        files=("R.json", "DIR"), why="PROGRAM and RUN.yaml: the shipped examples"),
+        files=("R.json", "DIR"), timeout_s=240,
+        why="PROGRAM and RUN.yaml: the shipped examples; its 40 km/h step lifts off, so all 9 entry states run"),
     "camdrum sweep SWEEP.yaml [--scheduler tcp://HOST:8786]": Run(f"camdrum sweep {SMALL_SWEEP}", expect=("todo",),
                                                                    why="the shipped sweep; --dry-run lists its 80 "
                                                                        "tasks (a full run: tests/life/test_life_sweep.py)"),
@@ -211,7 +212,7 @@ RUNS: dict[str, Run | list[Run]] = {
         timeout_s=180),
     "camdrum life my_program.yaml --run my_fork.yaml --settings my_life.yaml --compare": Run(
         "camdrum life examples/program.yaml --run drive_sim/plant/examples/front_fork.yaml "
-        "--settings examples/life_settings.yaml --compare", timeout_s=240, why="my_*: the shipped examples"),
+        "--settings examples/life_settings.yaml --compare", timeout_s=360, why="my_*: the shipped examples"),
     "camdrum sweep my_sweep.yaml": Run(f"camdrum sweep {SMALL_SWEEP}", expect=("todo",),
                                        why="the shipped sweep; --dry-run lists its tasks"),
     "camdrum bench life --json": Run("camdrum bench life --json --quick", timeout_s=240, why=SHORT_BENCH),
