@@ -75,12 +75,39 @@ class Convergence(_Model):
     max_period: int = Field(default=4, ge=1, le=50)
     max_revolutions: int = Field(default=60, ge=2, le=100_000)
     sample_revolutions: int = Field(default=20, ge=1, le=10_000)
+    fade_step_K: float = Field(default=2.0, gt=0)
+    """With effects.temperature_fade: the damper temperature moves at most this much [K] between two
+    re-solves of the fast periodic response (the slow state's time scale)."""
 
     @model_validator(mode="after")
     def _sample_fits(self) -> "Convergence":
         if self.sample_revolutions > self.max_revolutions:
             raise ValueError("sample_revolutions: must not exceed max_revolutions")
         return self
+
+
+class Ensemble(_Model):
+    """How each step is tested for sensitivity to its entry state.
+
+    `members` runs besides the nominal one each enter every step from their own
+    state nudged by up to ±`perturb_x_m` in the two positions and ±`perturb_v_m_per_s`
+    in the two velocities (seeded, uniform): 0.1 mm and 1 cm/s, ten times the
+    convergence tolerances and below what a real bench repeats (a drive ramp
+    nudged by 2e-5 s moves a step's entry by more). A step whose members do not
+    agree within `spread_rel` (relative damage) and `spread_peak_m` is reported as
+    the ensemble's distribution, not as one number. 0 members: no test (one run).
+    `screen_members` run first: when every step of theirs is periodic with the
+    nominal period and agrees, the rest are not run (the cost stays flat).
+    """
+
+    members: int = Field(default=8, ge=0, le=1000)
+    screen_members: int = Field(default=2, ge=1, le=1000)
+    """Members run first; the rest only if some step is not periodic and agreed on by all of them."""
+    perturb_x_m: float = Field(default=1e-4, ge=0)
+    perturb_v_m_per_s: float = Field(default=1e-2, ge=0)
+    spread_rel: float = Field(default=0.01, gt=0)
+    spread_peak_m: float = Field(default=1e-4, gt=0)
+    seed: int = 0
 
 
 class Histograms(_Model):
@@ -95,10 +122,15 @@ class Histograms(_Model):
 
     @model_validator(mode="after")
     def _ranges(self) -> "Histograms":
-        for name in ("travel_range_m", "velocity_range_m_per_s"):
+        for name, width in (("travel_range_m", "travel_bin_m"), ("velocity_range_m_per_s", "velocity_bin_m_per_s")):
             lo, hi = getattr(self, name)
             if hi <= lo:
                 raise ValueError(f"{name}: upper end must be above the lower end")
+            n = (hi - lo) / getattr(self, width)
+            # a range that is no whole number of bins would silently stretch every bin
+            if abs(n - round(n)) > 1e-6 * max(1.0, n):
+                raise ValueError(f"{name}: [{lo}, {hi}] is {n:.4g} bins of {width} {getattr(self, width)}, "
+                                 "expected a whole number")
         return self
 
 
@@ -152,6 +184,7 @@ class LifeSettings(_Model):
     convergence: Convergence = Field(default_factory=Convergence)
     fatigue: Fatigue = Field(default_factory=Fatigue)
     histograms: Histograms = Field(default_factory=Histograms)
+    ensemble: Ensemble = Field(default_factory=Ensemble)
     drive: Drive = Field(default_factory=Drive)
     cooling: Cooling = Field(default_factory=Cooling)
     interlock: tuple[Thermometer, Thermometer, Thermometer, Thermometer] = Field(default_factory=_default_interlock)

@@ -29,9 +29,9 @@ import numpy as np
 
 from drive_sim.plant import quarter_car as qc
 from drive_sim.plant.config import RunConfig
-from life.mechanics import TWO_PI, LifeError, Mechanics, Segment
+from life.mechanics import STATE, TWO_PI, LifeError, Mechanics, Segment
 from life.settings import Convergence, LifeSettings
-from life.tally import Summary, Tally, join, summarize
+from life.tally import CHANNELS, Summary, Tally, join, summarize
 from life.thermal import ThermalModel, ThermalRecord
 from networks.program_file import TestProgram
 
@@ -75,6 +75,8 @@ class StepResult:
     """periodic | stationary | transient (the step ended during its ramp) | simulated (every revolution:
     no shortcut asked, or none found before the step ended)."""
     period: int = 0
+    resolves: int = 0
+    """Times the fast periodic response was solved again as the slow damper temperature moved (fade)."""
     simulated_revolutions: float = 0.0
     repeated_revolutions: int = 0
     block_angle: list[float] = field(default_factory=list)
@@ -82,6 +84,8 @@ class StepResult:
     block_travel_m: list[float] = field(default_factory=list)
     block_road_m: list[float] = field(default_factory=list)
     """Road height under the wheel [m]: where the cams are."""
+    block_channels: np.ndarray = field(default_factory=lambda: np.empty((0, len(CHANNELS))))
+    """The last period's CHANNELS, every integrator step (the time history an export writes)."""
 
 
 @dataclass
@@ -122,11 +126,13 @@ class LifeRun:
     """One program on one run file; `execute()` gives the `LifeResult`."""
 
     def __init__(self, run: RunConfig, program: TestProgram, settings: LifeSettings | None = None,
-                 shortcut: bool = True) -> None:
+                 shortcut: bool = True, perturb: np.random.Generator | None = None) -> None:
         self.settings = settings or LifeSettings()
         self.program = program
         self.shortcut = shortcut
-        self.mech = Mechanics(run, self.settings)
+        self.perturb = perturb
+        """Nudges every step's entry state (an ensemble member); None: the nominal run."""
+        self.mech = Mechanics(run, self.settings, slow_fade=shortcut)
         self.thermal = ThermalModel(self.settings)
         self._fine = max(1, int(round(self.settings.thermal_step_s / self.settings.dt_s)))
         self._road_nm = 0.0
@@ -166,6 +172,8 @@ class LifeRun:
         s = summarize(seg, self.settings)
         step.tally.add(s)
         step.simulated_revolutions += seg.revolutions
+        if self.mech.fade is not None:
+            self.mech.fade_note(seg.energy_damper_J, seg.duration_s, self.settings.convergence.fade_step_K)
         self._heat(seg, s)
         self._mark()
         return s
@@ -179,6 +187,10 @@ class LifeRun:
         mech, conv = self.mech, self.settings.convergence
         step = StepResult(ps, Tally(self.settings), self.thermal.t_s, self.thermal.t_s)
         end_angle = ps.end_rotation * TWO_PI
+        if self.perturb is not None:
+            e = self.settings.ensemble
+            scale = np.array([e.perturb_x_m, e.perturb_v_m_per_s, e.perturb_x_m, e.perturb_v_m_per_s])
+            mech.y[list(STATE[:4])] += scale * self.perturb.uniform(-1.0, 1.0, 4)
         v = mech.surface_speed(ps.speed_kmh)
         seg = mech.ramp(v, end_angle)
         if seg is not None:
@@ -186,12 +198,15 @@ class LifeRun:
         if mech.speed == v and mech.angle < end_angle - ANGLE_EPS:
             states = [mech.state()]
             recent: deque[tuple[Summary, Segment]] = deque(maxlen=max(conv.max_period, conv.sample_revolutions))
-            revs = 0
+            revs, moves = 0, mech.fade_moves
             while mech.angle + TWO_PI <= end_angle + ANGLE_EPS:
                 seg = mech.revolution()
                 recent.append((self._take(seg, step), seg))
-                states.append(mech.state())
                 revs += 1
+                if mech.fade_moves != moves:  # the slow temperature moved: converge again from here
+                    states, moves = [], mech.fade_moves
+                    step.resolves += 1
+                states.append(mech.state())
                 if not self.shortcut:
                     continue
                 k = periodic_after(states, conv)
@@ -199,9 +214,13 @@ class LifeRun:
                 if not k and revs >= conv.max_revolutions:
                     k, kind = conv.sample_revolutions, "stationary"
                 if k:
-                    step.steady, step.period = kind, k
-                    self._repeat(step, list(recent)[-k:], end_angle)
-                    break
+                    if not step.period or kind == "stationary":
+                        step.steady, step.period = kind, k
+                    if self._repeat(step, list(recent)[-k:], end_angle):
+                        break
+                    # the slow temperature moved: re-solve the fast response from where it stands
+                    step.resolves += 1
+                    states, revs, moves = [mech.state()], 0, mech.fade_moves
             if revs and not step.period:
                 step.steady = "simulated"  # whole revolutions at speed, and no period found in them
             while mech.angle + TWO_PI <= end_angle + ANGLE_EPS:
@@ -214,19 +233,30 @@ class LifeRun:
         step.t_end_s = self.thermal.t_s
         return step
 
-    def _repeat(self, step: StepResult, block: list[tuple[Summary, Segment]], end_angle: float) -> None:
-        """The last `len(block)` revolutions stand for the whole periods left in the step."""
+    def _repeat(self, step: StepResult, block: list[tuple[Summary, Segment]], end_angle: float) -> bool:
+        """The last `len(block)` revolutions stand for the whole periods left in the step (True), or,
+        with a temperature fade, for as many as keep the damper temperature within
+        `convergence.fade_step_K` (False: the fast response must be solved again there)."""
         k = len(block)
         whole = int(math.floor((end_angle - self.mech.angle) / TWO_PI + ANGLE_EPS))
         q = whole // k
         if q <= 0:
-            return
+            return True
         summary = join([s for s, _ in block], self.settings)
+        done = True
+        if self.mech.fade is not None:
+            self.mech.fade_settle()
+            q_fade = self.mech.fade_blocks(summary.energy_damper_J, summary.duration_s,
+                                           self.settings.convergence.fade_step_K)
+            if q_fade < q:
+                q, done = max(q_fade, 1), False
+            self.mech.fade_advance(summary.energy_damper_J, summary.duration_s, q)
         step.tally.add(summary, q)
-        step.repeated_revolutions = q * k
+        step.repeated_revolutions += q * k
         self.thermal.advance(q * summary.duration_s, summary.damper_heat_w, summary.motor_heat_w)
         self.mech.angle += q * k * TWO_PI
         self._mark()
+        return done
 
     @staticmethod
     def _trace(step: StepResult, segs: list[Segment]) -> None:
@@ -235,6 +265,7 @@ class LifeRun:
         The angle is the drum's own (0 where the cams' s is 0), so steps at different
         speeds line up over the same cams.
         """
+        step.block_channels = np.concatenate([s.rows[:, list(CHANNELS.values())] for s in segs])
         travel = np.concatenate([s.rows[:, qc.O_TRAVEL] for s in segs])
         road = np.concatenate([s.rows[:, qc.O_ROAD] for s in segs])
         stride = max(1, travel.size // BLOCK_TRACE_POINTS)
@@ -270,3 +301,50 @@ def run_life(run: RunConfig, program: TestProgram, settings: LifeSettings | None
     if not program.steps:
         raise LifeError("program: has no steps")
     return LifeRun(run, program, settings, shortcut).execute()
+
+
+@dataclass
+class EnsembleResult:
+    """The nominal run and the members that entered every step from nudged states."""
+
+    nominal: LifeResult
+    members: list[LifeResult]
+    wall_s: float
+
+    @property
+    def all(self) -> list[LifeResult]:
+        return [self.nominal, *self.members]
+
+
+def run_ensemble(run: RunConfig, program: TestProgram, settings: LifeSettings | None = None,
+                 shortcut: bool = True) -> EnsembleResult:
+    """`program` run nominally and by `settings.ensemble.members` runs with nudged step entries.
+
+    Each member carries its own state through the whole program, so a step's
+    transient starts from that member's end of the previous step: the ensemble of
+    transients starts from the ensemble of the previous step's states.
+    """
+    settings = settings or LifeSettings()
+    wall0 = time.perf_counter()
+    nominal = run_life(run, program, settings, shortcut)
+    e = settings.ensemble
+    seeds = np.random.SeedSequence(e.seed).spawn(e.members)
+    members: list[LifeResult] = []
+    for k, sd in enumerate(seeds):
+        if k == e.screen_members and shortcut and all(_agree(nominal, m, e) for m in members):
+            break  # the screen found every step periodic and insensitive: more members would agree too
+        members.append(LifeRun(run, program, settings, shortcut, np.random.default_rng(sd)).execute())
+    return EnsembleResult(nominal, members, time.perf_counter() - wall0)
+
+
+def _agree(a: LifeResult, b: LifeResult, e) -> bool:
+    """Every step of both periodic (or a ramp) with the same period, peaks and energy within the spreads."""
+    for sa, sb in zip(a.steps, b.steps):
+        if sa.steady != sb.steady or sa.period != sb.period or sa.steady not in ("periodic", "transient", "stop"):
+            return False
+        if abs(sa.tally.peak_compression_m - sb.tally.peak_compression_m) > e.spread_peak_m:
+            return False
+        ea, eb = sa.tally.energy_damper_J, sb.tally.energy_damper_J
+        if abs(ea - eb) > e.spread_rel * max(abs(ea), abs(eb), 1e-12):
+            return False
+    return True
