@@ -96,9 +96,13 @@ class Problem:
         return [c for c in self.columns if c not in used]
 
     def inputs(self, offset_s: float):
-        """The measured columns as the simulation's inputs, sample 0 at simulated time lead + offset."""
+        """The measured columns as the simulation's inputs, sample 0 at simulated time lead + offset.
+
+        Given whenever the recording has columns, not only when the run file names some: a
+        candidate may drive the run by a column the run file does not use (`channel:<column>`).
+        """
         from drive_sim.plant.simulate import MeasuredInputs
-        if not self.is_base and not getattr(self.run, "forces", None):
+        if not self.columns:
             return None
         return MeasuredInputs(self.lead_s + offset_s, 1.0 / self.rate_hz, self.columns)
 
