@@ -35,9 +35,8 @@ from .effects import LIBRARY
 from .extend import channel_check, extend
 from .fitting import Fit, fit, noise_level
 from .problem import Problem
+from . import verdict as V
 from .verdict import (
-    SECOND_MSE,
-    SECOND_Z,
     Verdict,
     cuts,
     decide,
@@ -45,6 +44,11 @@ from .verdict import (
     leaves_noise,
 )
 
+NOMINAL = ("tire_damping",)
+"""Candidates that only re-fit a parameter the run file states (the tire's damping): not a cause
+unless they change the answer (the model without them does not explain the recording, with them it does)."""
+BOOTSTRAP_BLOCKS, BOOTSTRAP_DRAWS = 20, 500
+"""Held-out samples cut into this many contiguous blocks, resampled this many times for a finding's confidence."""
 PAIR_POOL = 3
 """Besides the best single with every other, pairs are formed among this many best singles."""
 DRUM_ONLY = ("speed_error", "tire_enveloping", "frame_coupling")
@@ -81,6 +85,30 @@ def heldout_z(pb: Problem, better: Fit, worse: Fit, sigma: float) -> tuple[float
     return z, float(np.mean(r_w**2) - np.mean(r_b**2))
 
 
+def evidence(pb: Problem, better: Fit, worse: Fit, sigma: float, seed: int = 0) -> dict:
+    """The held-out evidence that `better` is more than `worse`: z and ΔMSE (`heldout_z`), the share
+    of `worse`'s structure (held-out MSE beyond the noise variance) it removes, and a confidence: the
+    share of block-bootstrap resamples of the held-out samples in which it still removes at least
+    `verdict.SECOND_SHARE` of that structure (`verdict.MIN_GAIN` of the RMSE when `worse` is the baseline)."""
+    z, dmse = heldout_z(pb, better, worse, sigma)
+    r_w = np.concatenate([((pb.meas[k] - worse.evaluation.sim[k]) / pb.scale[k])[pb.test] for k in pb.meas])
+    r_b = np.concatenate([((pb.meas[k] - better.evaluation.sim[k]) / pb.scale[k])[pb.test] for k in pb.meas])
+    excess = float(np.mean(r_w**2)) - sigma**2
+    share = dmse / excess if excess > 0 else 0.0
+    blocks = np.array_split(np.arange(r_w.size), BOOTSTRAP_BLOCKS)
+    sw = np.array([np.sum(r_w[b] ** 2) for b in blocks])
+    sb = np.array([np.sum(r_b[b] ** 2) for b in blocks])
+    nb = np.array([b.size for b in blocks], float)
+    pick = np.random.default_rng(seed).integers(0, len(blocks), (BOOTSTRAP_DRAWS, len(blocks)))
+    mw, mb = sw[pick].sum(1) / nb[pick].sum(1), sb[pick].sum(1) / nb[pick].sum(1)
+    if worse.effects:
+        ok = (mw - mb) >= V.SECOND_SHARE * np.maximum(mw - sigma**2, 0.0)
+    else:
+        ok = np.sqrt(mb) < (1.0 - V.MIN_GAIN) * np.sqrt(mw)
+    return {"over": worse.name or "baseline", "z": z, "delta_mse_over_noise_var": dmse / sigma**2,
+            "share_of_structure": share, "confidence": float(np.mean(ok & (mw > mb)))}
+
+
 @dataclass
 class RunAnalysis:
     """What `discover` found on one recording; `ranked` are the findings, best (lowest IC) first."""
@@ -101,6 +129,10 @@ class RunAnalysis:
     extension: dict[str, dict] | None = None
     """the data-driven step's report per model it was tried on (`on_baseline`, `on_best_single`, `on_best`)"""
     time_s: float = 0.0
+    tests: list[dict] = field(default_factory=list)
+    """every combination tested against the model it would join: its `evidence` and whether it was accepted"""
+    evidence: dict[str, dict] = field(default_factory=dict)
+    """each finding's evidence (by name) against the model it was compared with"""
 
 
 @one_blas_thread
@@ -121,16 +153,31 @@ def discover(pb: Problem, progress: Callable[[str], None] | None = None, candida
         result.time_s = _time.perf_counter() - t_start
         return result
 
+    def changes_answer(f: Fit, over: Fit) -> bool:
+        """A nominal re-fit among f's new effects counts only if f explains what `over` does not."""
+        if not any(e in NOMINAL for e in f.effects if e not in over.effects):
+            return True
+        return leaves_noise(f.test_cost, sigma) and not leaves_noise(over.test_cost, sigma)
+
     def counts(f: Fit) -> bool:
-        """A single: cuts the baseline's held-out error by the minimum gain, lowers the IC, no parameter on a bound."""
-        return cuts(f.test_cost, base.test_cost) and f.ic < base.ic and not f.at_bound
+        """A single: cuts the baseline's held-out error by the minimum gain, lowers the IC, no parameter on a
+        bound; a nominal re-fit only where it changes the answer."""
+        ok = cuts(f.test_cost, base.test_cost) and f.ic < base.ic and not f.at_bound and changes_answer(f, base)
+        if ok:
+            result.evidence[f.name] = evidence(pb, f, base, sigma)
+        return ok
 
     def adds(f: Fit, over: Fit) -> bool:
-        """A pair (triple) over its best member (pair): a significant, worthwhile held-out gain."""
-        if f.at_bound or f.ic >= over.ic:
-            return False
-        z, gain = heldout_z(pb, f, over, sigma)
-        return z >= SECOND_Z and gain >= SECOND_MSE * sigma**2
+        """A pair (triple, data terms) over the model it joins: significant beyond noise (z), worth a parameter
+        (ΔMSE), and beyond what that model already explains (a share of the structure it leaves)."""
+        ev = evidence(pb, f, over, sigma)
+        ok = (not f.at_bound and f.ic < over.ic and ev["z"] >= V.SECOND_Z
+              and ev["delta_mse_over_noise_var"] >= V.SECOND_MSE and ev["share_of_structure"] >= V.SECOND_SHARE
+              and changes_answer(f, over))
+        result.tests.append({"model": f.name, **ev, "accepted": ok})
+        if ok:
+            result.evidence[f.name] = ev
+        return ok
 
     def done(f: Fit) -> bool:
         return leaves_noise(f.test_cost, sigma)
@@ -173,7 +220,7 @@ def discover(pb: Problem, progress: Callable[[str], None] | None = None, candida
                 continue
             tried.add(key)
             f = combo([a, b], f"pair {a.name}+{b.name}")
-            if adds(f, min(a, b, key=lambda m: m.ic)):
+            if adds(f, a) and adds(f, b):  # each member earns its place beside the other
                 pairs.append(f)
     pairs.sort(key=lambda f: f.ic)
     # 3. a third, on top of the best pair where that pair is the best model so far

@@ -106,15 +106,18 @@ class RunFinding:
     """the recording it was found in (in the run's merged list of findings)"""
 
 
-def finding(f: Fit, base: Fit, sigma: float, free: list[str]) -> RunFinding:
+def finding(f: Fit, base: Fit, sigma: float, free: list[str], tested: dict | None = None) -> RunFinding:
+    """`tested`: the held-out evidence (`discover.evidence`) against the model the finding was compared with."""
     vals, std = _params(f, free)
+    tested = tested or {}
     return RunFinding(
         f.name, list(f.effects), dict(f.forms), vals, std,
         {k.split(".")[-1]: v for k, v in f.fixed.items() if not isinstance(v, (dict, str))},
         gain(f.test_cost, base.test_cost),
         {"heldout_rmse_before": base.test_rmse, "heldout_rmse_after": f.test_rmse, "delta_ic": f.ic - base.ic,
          "n_params": f.n_params, "structure_left_over_noise": M.structure(f.test_cost, sigma) / sigma,
-         "meaning": _meaning(f.effects)})
+         "meaning": _meaning(f.effects), "compared_with": tested.get("over"), "z": tested.get("z"),
+         "share_of_structure": tested.get("share_of_structure"), "confidence": tested.get("confidence")})
 
 
 @dataclass
@@ -164,7 +167,7 @@ def file_report(pb: Problem, res: RunAnalysis) -> FileReport:
         [{"effects": list(f.effects), "forms": dict(f.forms), "heldout_cost": f.test_cost, "ic": f.ic,
           "gain": gain(f.test_cost, base.test_cost), "parameters": _params(f, free)[0],
           "at_bound": list(f.at_bound), "seconds": f.seconds} for f in res.fits],
-        [finding(f, base, sigma, free) for f in res.ranked], res.channels, res.extension,
+        [finding(f, base, sigma, free, res.evidence.get(f.name)) for f in res.ranked], res.channels, res.extension,
         problem=pb, analysis=res)
     best = res.best_partial
     if best is not None:
@@ -350,7 +353,10 @@ def markdown(result: RunReport, images: list[Path] | None = None, rel_to: Path |
                          + (f" (assumed {fd.assumed})" if fd.assumed else "") + ". "
                          f"On the held-out part the RMSE falls by {100 * fd.gain:.0f} % "
                          f"(information criterion {fd.evidence['delta_ic']:+.0f}); what is left is "
-                         f"{fd.evidence['structure_left_over_noise']:.2f}× the noise level in structure.")
+                         f"{fd.evidence['structure_left_over_noise']:.2f}× the noise level in structure."
+                         + (f" Confidence {100 * fd.evidence['confidence']:.0f} % (held-out block bootstrap "
+                            f"against {fd.evidence['compared_with']})." if fd.evidence.get("confidence") is not None
+                            else ""))
             if len(f.findings) > 1:
                 lines.append("Alternatives that fit nearly as well: " +
                              ", ".join(f"`{x.effect}` ({100 * x.gain:.0f} %)" for x in f.findings[1:]) + ".")

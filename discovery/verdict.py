@@ -24,6 +24,11 @@ SECOND_Z = 4.0
 """A second (third) library effect of a run counts when its held-out change is this many noise
 standard errors (`discover.heldout_z`): about one chance in 30,000 that noise alone did it. (A
 dyno ranks its pairs by the information criterion alone.)"""
+SECOND_SHARE = 0.5
+"""... and it removes at least this share of what the model it joins leaves beyond noise (held-out
+mean-square excess over the noise variance): beyond noise is not enough, since a model of the wrong
+form leaves real, repeatable structure that any extra parameter takes a part of. Set on null and
+single-effect cases only and then frozen (docs/discovery.md, "How the thresholds were set")."""
 SECOND_MSE = 0.02
 """... and it removes at least this much mean-square residual, as a fraction of the noise variance
 (a component of 0.14 σ RMS): smaller gains are real but not worth a parameter."""

@@ -9,7 +9,7 @@ noise at a signal-to-noise ratio of 3–6 against what the hidden effect changes
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -41,6 +41,10 @@ class Spec:
     rate_hz: float = 1000.0
     revolutions: float = 4.0
     cam_height: tuple[float, float] = (0.02, 0.04)
+    model: str = "first"
+    """the truth simulator: `first` (`truth.model`) or `second` (`truth.second`, written apart from it)"""
+    extras: tuple[str, ...] = ()
+    """columns beside the travel (`truth.second`): decoys, consequences, an unlisted force"""
 
 
 SPECS = (
@@ -122,9 +126,12 @@ class IndependentCase:
     rate_hz: float
     truth: dict
 
+    extra: dict[str, np.ndarray] = field(default_factory=dict)
+    """columns beside the measured channels (`Spec.extras`)"""
+
     def recording(self):
         return Recording(f"truth:{self.spec.name}:{self.seed}", "run", np.round(self.t * 1e9).astype(np.int64),
-                         dict(self.channels))
+                         dict(self.channels), extra=dict(self.extra))
 
     def correct(self, verdict: str, top: tuple[str, ...] | None) -> bool:
         e = self.spec.expected
@@ -136,7 +143,11 @@ class IndependentCase:
 
 
 def make_independent(spec: Spec, seed: int) -> IndependentCase:
-    """Simulate one case with the truth model; noise from what the hidden effect changes."""
+    """Simulate one case with its truth model; noise from what the hidden effect changes."""
+    if spec.model == "second":
+        from .second_suite import make_second
+
+        return make_second(spec, seed)
     rng = np.random.default_rng(seed)
     rig = RIGS[spec.rig]
     radius = 0.5305
@@ -169,5 +180,13 @@ def make_independent(spec: Spec, seed: int) -> IndependentCase:
                            {"hidden": hidden, "noise_m": noise, "start_s": start})
 
 
-def independent_suite(seed0: int = 5000) -> list[tuple[Spec, int]]:
-    return [(spec, seed0 + i) for i, spec in enumerate(SPECS)]
+def independent_suite(seed0: int = 5000, models: tuple[str, ...] = ("first", "second")) -> list[tuple[Spec, int]]:
+    """Every case of the named truth models with its seed (the second model's seeds from seed0 + 1000)."""
+    from .second_suite import SECOND_SPECS
+
+    out = []
+    if "first" in models:
+        out += [(spec, seed0 + i) for i, spec in enumerate(SPECS)]
+    if "second" in models:
+        out += [(spec, seed0 + 1000 + i) for i, spec in enumerate(SECOND_SPECS)]
+    return out
