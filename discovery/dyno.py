@@ -352,7 +352,15 @@ class DamperModel:
 
 
 BLOCK_CYCLES = 2
-"""A lone periodic file is held out in alternate blocks of this many whole cycles."""
+"""A lone periodic file is held out in alternate blocks of this many whole cycles ..."""
+SHORT_CYCLES = 8
+"""... or, with fewer cycles than this (a 7-cycle file whose run-up and stop were cut), alternate
+single cycles: the file is still held out, on every other cycle."""
+
+
+def block_cycles_of(d: DynoData, block_cycles: int = BLOCK_CYCLES) -> int:
+    """Cycles per held-out block of a lone periodic file."""
+    return block_cycles if np.unique(d.cycle).size >= SHORT_CYCLES else 1
 
 
 def groups_of(data: list[DynoData]) -> dict[str, list[DynoData]]:
@@ -373,7 +381,9 @@ def held_out(data: list[DynoData]) -> dict[str, str]:
                 out[d.name] = (f"file by file: left out whole, predicted from the other {others} "
                                f"file{'s' if others > 1 else ''} of setting {g}")
             elif d.periodic:
-                out[d.name] = f"whole cycles: alternate blocks of {BLOCK_CYCLES} cycles fitted and scored"
+                k = block_cycles_of(d)
+                out[d.name] = ("whole cycles: alternate " + (f"blocks of {k} cycles" if k > 1 else "cycles")
+                               + " fitted and scored")
             else:
                 out[d.name] = f"blocks of time: {TIME_BLOCKS} blocks, alternate ones fitted and scored (not periodic)"
     return out
@@ -388,10 +398,10 @@ def folds(data: list[DynoData], block_cycles: int = BLOCK_CYCLES) -> list[tuple[
                 out.append(([m for j, m in enumerate(members) if j != i], [d]))
         else:
             d = members[0]
-            block = (d.cycle // (block_cycles if d.periodic else 1)) % 2
+            block = (d.cycle // (block_cycles_of(d, block_cycles) if d.periodic else 1)) % 2
             if np.unique(block).size < 2:
-                raise DataError(d.name, "too short to hold anything out: fewer than two blocks of "
-                                        f"{block_cycles} cycles")
+                raise DataError(d.name, "too short to hold anything out: fewer than two whole cycles "
+                                        "(or blocks of time) after the run-up and stop were cut")
             a, b = _subset(d, block == 0), _subset(d, block == 1)
             out += [([a], [b]), ([b], [a])]
     return out
@@ -620,7 +630,7 @@ def _extend(data, splits, best_score: CandidateScore, groups, say) -> tuple[dict
               for g, ms in groups.items()}
     y = np.concatenate([d.force - models[d.valving].predict(d) for d in data])
     X = np.column_stack([np.concatenate([term_column(d, t) for d in data]) for t in library])
-    odd = np.concatenate([(d.cycle // (2 if d.periodic else 1)) % 2 == 1 for d in data])
+    odd = np.concatenate([(d.cycle // (block_cycles_of(d) if d.periodic else 1)) % 2 == 1 for d in data])
     sp = select(X, y, ~odd, odd, min_gain=MIN_GAIN, max_terms=3)
     chosen = tuple(library[j] for j in sp.support)
     report = {"library": [_entry(t) for t in library], "linear_support": [_entry(t) for t in chosen],

@@ -26,7 +26,7 @@ def _s(name, expected, hidden, **kw) -> Spec:
     return Spec(name, expected, hidden, model="second", **kw)
 
 
-LIFT = (0.025, 0.035)
+LIFT = (0.012, 0.022)
 SECOND_SPECS = (
     _s("Hertzian tire lifts at 45 km/h", ("wheel_lift",), ("hertz_tire",), speed_kmh=45.0, cam_height=LIFT,
        revolutions=5.0),
@@ -103,8 +103,26 @@ def _hidden(name: str, rng: np.random.Generator, rig: dict) -> dict:
 
 
 def make_second(spec: Spec, seed: int) -> IndependentCase:
-    """Simulate one case with the second truth model, its extra columns and its noise."""
+    """Simulate one case with the second truth model, its extra columns and its noise.
+
+    As for the kernel's synthetic cases, cams are drawn again (same seed stream) while the truth does
+    not repeat with the drum (a wheel hopping chaotically has no drum phase to align with), and for
+    a lifting tire while the wheel does not leave the road.
+    """
     rng = np.random.default_rng(seed)
+    for _ in range(MAX_DRAWS):
+        case = _draw(spec, seed, rng)
+        if case is not None:
+            return case
+    raise RuntimeError(f"no periodic case for {spec.name!r} from seed {seed}")
+
+
+MAX_DRAWS = 8
+DRIFTING = ("drum_slip", "shaker")
+"""Hidden causes that do not repeat with the drum on purpose."""
+
+
+def _draw(spec: Spec, seed: int, rng: np.random.Generator) -> IndependentCase | None:
     rig = RIGS[spec.rig]
     radius = 0.5305
     circ = 2 * math.pi * radius
@@ -119,7 +137,7 @@ def make_second(spec: Spec, seed: int) -> IndependentCase:
     period = circ / (spec.speed_kmh / 3.6)
     start = 1.5 + float(rng.uniform(0, period))
     duration = spec.revolutions * period
-    total = start + duration + 0.05
+    total = start + duration + period + 0.05
     n = int(duration * spec.rate_hz)
     ts = start + np.arange(n) / spec.rate_hz
     forces = None
@@ -138,6 +156,13 @@ def make_second(spec: Spec, seed: int) -> IndependentCase:
             rng.uniform(3.0, 6.0))
     else:
         noise = float(rng.uniform(2e-4, 6e-4))
+    if not any(d in hidden for d in DRIFTING):
+        again = np.interp(ts + period - delay, sim["t"], sim["travel"])
+        if np.sqrt(np.mean((again - clean) ** 2)) > 0.2 * noise:
+            return None
+    airborne = float(np.mean(np.interp(ts, sim["t"], sim["airborne"].astype(float)) > 0.5))
+    if "hertz_tire" in hidden and airborne == 0.0:
+        return None
     extra = {}
     for x in spec.extras:
         if x == "decoy":
@@ -149,7 +174,6 @@ def make_second(spec: Spec, seed: int) -> IndependentCase:
             extra["sprung_acc_m_s2"] = np.interp(ts, sim["t"], acc) + rng.normal(0, 0.2, n)
         elif x == "shaker":
             extra["shaker_N"] = np.interp(ts, np.arange(forces["shaker_N"].size) / 1000.0, forces["shaker_N"])
-    airborne = float(np.mean(np.interp(ts, sim["t"], sim["airborne"].astype(float)) > 0.5))
     run = {"rig": rig, "drum": drum, "cams": cams}
     return IndependentCase(spec, seed, run, ts - ts[0] + float(rng.uniform(0, 100)),
                            {"travel": clean + rng.normal(0, noise, n)}, spec.rate_hz,
