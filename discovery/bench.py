@@ -91,7 +91,14 @@ def main(argv: list[str]) -> int:
     p.add_argument("--no-independent", action="store_true", help="skip the independent suite")
     p.add_argument("--truth", choices=("first", "second", "both"), default="both",
                    help="which truth model's cases the independent suite runs (default both)")
+    p.add_argument("--shard", default="1/1", help="K/N: run every N-th independent case from the K-th (a loaded "
+                                                  "machine's several processes; merge their --cases-out)")
     args = p.parse_args(argv)
+    try:
+        shard_k, shard_n = (int(x) for x in args.shard.split("/"))
+        assert 1 <= shard_k <= shard_n
+    except (ValueError, AssertionError):
+        p.error("--shard must be K/N with 1 <= K <= N")
     if args.per_effect < 0 or args.duration <= 0 or args.rate < 0:
         p.error("--per-effect must be ≥ 0, --duration > 0 and --rate ≥ 0")
     cases = [] if args.independent_only else suite(n_per_effect=args.per_effect, duration_s=args.duration,
@@ -119,6 +126,7 @@ def main(argv: list[str]) -> int:
         from .truth.suite import independent_suite
 
         specs = independent_suite(models=("first", "second") if args.truth == "both" else (args.truth,))
+        specs = specs[shard_k - 1::shard_n]
         for i, (spec, seed) in enumerate(specs):
             r = run_independent(spec, seed)
             independent.append(r)

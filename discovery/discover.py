@@ -186,7 +186,8 @@ def discover(pb: Problem, progress: Callable[[str], None] | None = None, candida
 
     def trial(effects: tuple[str, ...], label: str, start=None, forms=None) -> Fit:
         say(f"{pb.path}: {label}")
-        f = fit(pb, effects, obs, max_nfev, start=start, forms=forms)
+        # every candidate contains the baseline: ending above its fitted-sample cost is a failed fit
+        f = fit(pb, effects, obs, max_nfev, start=start, forms=forms, floor=base.train_cost)
         fits.append(f)
         return f
 

@@ -49,6 +49,8 @@ class Fit:
     """effect parameters that ended on a bound of their range: the effect wants to be something else"""
     forms: dict[str, str] = field(default_factory=dict)
     """effects fitted in another form than their default (effect id -> form name)"""
+    train_cost: float = math.inf
+    """fitted-sample RMS of the scaled, stacked residual"""
 
     @property
     def name(self) -> str:
@@ -133,7 +135,8 @@ def term_paths(entry: str, run) -> list[str]:
 
 def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30,
         hints: dict[str, Param] | None = None, held: Fit | None = None,
-        start: dict[str, float] | None = None, forms: dict[str, str] | None = None) -> Fit:
+        start: dict[str, float] | None = None, forms: dict[str, str] | None = None,
+        floor: float | None = None) -> Fit:
     """Fit a candidate (its parameters, the run's free ones, the drum offset) on the fitted samples.
 
     With `held`, that fit's values and offset stay as they were and only the new entries'
@@ -145,6 +148,11 @@ def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30
     Jacobian column is the simulated signal's own rate, not one more simulation; the other
     columns are forward differences, one simulation each, from the simulation already made at
     the current point.
+
+    `floor`: the fitted-sample RMS a model that contains the baseline must reach (the baseline's
+    own). A fit that ends above it has failed (a local minimum, not a worse model): it is started
+    again from the quarter and three-quarter points of every parameter's range (`RESTARTS`), and
+    the lowest fitted-sample cost is kept; the held-out samples play no part in the choice.
     """
     t0 = _time.perf_counter()
     held_vals = dict(held.values) if held is not None else None
@@ -239,6 +247,16 @@ def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30
     if u0.size:
         sol = least_squares(fun, u0, jac=jac, bounds=(0.0, 1.0), x_scale=1.0, max_nfev=max_nfev,
                             xtol=FIT_XTOL, ftol=FIT_FTOL)
+        n_p = len(params)
+        for q in RESTARTS if floor is not None and n_p else ():
+            if rmse(sol.fun) <= floor * (1 + 1e-6):
+                break
+            u1 = u0.copy()
+            u1[:n_p] = q
+            again = least_squares(fun, u1, jac=jac, bounds=(0.0, 1.0), x_scale=1.0, max_nfev=max_nfev,
+                                  xtol=FIT_XTOL, ftol=FIT_FTOL)
+            if again.cost < sol.cost:
+                sol = again
         x, r_train, J = sol.x, sol.fun, sol.jac
     else:
         x, r_train, J = u0, fun(u0), np.zeros((n_rows, 0))
@@ -273,9 +291,11 @@ def fit(pb: Problem, effects: tuple[str, ...], obs: Observed, max_nfev: int = 30
         pinned = held.at_bound + pinned
     return Fit(all_effects, vals, std, offset, per, test_cost, k, ic,
                {k2: v for k2, v in fixed.items() if held_vals is None or k2 not in held_vals}, ev,
-               _time.perf_counter() - t0, pinned, forms)
+               _time.perf_counter() - t0, pinned, forms, rmse(r_train))
 
 
+RESTARTS = (0.25, 0.75)
+"""Starting points, in every parameter's [0, 1] search space, of a fit that failed (see `fit`'s `floor`)."""
 FD_STEP = 1e-3
 """Forward-difference step of the Jacobian, in the parameters' [0, 1] search space."""
 FIT_XTOL, FIT_FTOL = 1e-4, 1e-5

@@ -61,3 +61,18 @@ def test_second_truth_single_effect_is_named_alone_with_its_confidence():
     assert top.evidence["compared_with"] == "baseline"
     assert 0.9 <= top.evidence["confidence"] <= 1.0
     assert top.evidence["z"] > 4.0
+
+
+def test_a_fit_that_ends_above_the_baseline_cost_is_started_again():
+    """A bump stop started beyond the largest travel never touches: no gradient, the fit ends where it
+    started, at the baseline's cost. Asked to do better than that (a floor below it), it is started
+    again from other points of its range and keeps the lowest fitted-sample cost."""
+    case = make_case("bump_stop", 13, duration_s=1.6, speed_kmh=35.0)
+    pb = make_problem(case.recording(), RunConfig.model_validate(case.run))
+    obs = pb.observed()
+    stuck = {"effects.bump_stop.x0_m": 1.0}  # clipped to the top of its range: above every travel
+    base = fit(pb, (), obs)
+    once = fit(pb, ("bump_stop",), obs, start=stuck)
+    assert once.train_cost >= 0.99 * base.train_cost
+    again = fit(pb, ("bump_stop",), obs, start=stuck, floor=0.5 * base.train_cost)
+    assert again.train_cost < 0.5 * once.train_cost
