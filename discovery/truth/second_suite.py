@@ -17,9 +17,7 @@ import math
 import numpy as np
 
 from .second import Second, simulate_second, static_load
-from .suite import FRONT_FORK, QUARTER_CAR, SWINGARM, IndependentCase, Spec
-
-RIGS = {"quarter_car": QUARTER_CAR, "front_fork": FRONT_FORK, "swingarm": SWINGARM}
+from .cases import RIGS, IndependentCase, Spec
 
 
 def _s(name, expected, hidden, **kw) -> Spec:

@@ -66,14 +66,16 @@ def test_bench_prints_the_issue_keys_with_a_per_class_breakdown(monkeypatch, cap
     from discovery.truth import suite as truth_suite
 
     monkeypatch.setattr(bench, "suite", lambda **kw: [("none", 1022, 1.6, None)])
-    nulls = [(s, n) for s, n in truth_suite.independent_suite() if s.expected == ("none",)]
-    monkeypatch.setattr(truth_suite, "independent_suite", lambda: nulls)
+    nulls = [(s, n) for s, n in truth_suite.independent_suite(models=("first",)) if s.expected == ("none",)]
+    monkeypatch.setattr(truth_suite, "independent_suite", lambda **kw: nulls)
     assert bench.main(["--json"]) == 0
     fig = json.loads(capsys.readouterr().out)
     for key in ("cases", "correct", "accuracy", "median_seconds_per_case", "max_seconds_per_case",
                 "median_cpu_seconds_per_case", "parameter_median_rel_error", "independent_cases",
-                "independent_correct", "independent_accuracy", "independent_per_class"):
+                "independent_correct", "independent_accuracy", "independent_per_class", "precision",
+                "independent_precision", "independent_precision_per_class", "independent_by_model"):
         assert key in fig
     assert (fig["cases"], fig["correct"]) == (1, 1)
     assert fig["independent_cases"] == 2 and fig["independent_per_class"] == {"none": "2/2"}
     assert fig["independent_accuracy"] == 1.0
+    assert fig["independent_precision"] is None  # nothing named on null cases: no cause to be right about
