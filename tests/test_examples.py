@@ -257,10 +257,10 @@ NOT_RUNNABLE: dict[str, str] = {
         "minute of CPU: tests/discovery/test_discovery_real_recordings.py reads the same files",
     "camdrum bench discovery --no-independent --json": "the kernel suite: over 400 s on 2 cores even with "
         "--per-effect 1 --duration 5 (tests/discovery/ test the same validation on its cases)",
-    "camdrum bench discovery --independent-only": "the independent suite: 19 fixed cases, over 3 minutes on 2 cores "
-        "even with --duration 2 (the kernel suite runs above, shortened)",
-    "camdrum bench discovery --independent-only --json": "the independent suite: 19 fixed cases, over 3 minutes on "
-        "2 cores even with --duration 2",
+    "camdrum bench discovery --independent-only": "the independent suite: 46 fixed cases from two truth models, "
+        "over 10 minutes on 2 cores (tests/discovery/ test its rules on a few cases)",
+    "camdrum bench discovery --independent-only --json": "the independent suite: 46 fixed cases from two truth models, "
+        "over 10 minutes on 2 cores",
     "mutmut run": "hours of mutation testing, run by hand (docs/program.md); mutmut is not in the test extra",
     "mutmut results": "reads the results of a finished `mutmut run`",
     "camdrum sweep my_sweep.yaml --scheduler tcp://10.1.2.3:8786": "a Dask scheduler on another host",
