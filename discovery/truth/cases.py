@@ -1,6 +1,7 @@
 """What the truth suites share: the rigs the run files describe, a case's spec, and a simulated case."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -63,3 +64,19 @@ class IndependentCase:
         if e == ("unexplained",):
             return verdict == "unexplained"
         return verdict != "none" and top is not None and set(e) <= set(top)
+
+
+DRUM_RADIUS_M = 0.5305
+
+
+def draw_drum(spec: Spec, rng: np.random.Generator) -> tuple[float, list[dict], dict]:
+    """One case's drum, drawn alike for both truth models (only the models are written apart): its
+    circumference [m], one or two cosine cams spread round it, and the drum section of the run file."""
+    circ = 2 * math.pi * DRUM_RADIUS_M
+    n_cams = int(rng.integers(1, 3))
+    cams = []
+    for i in range(n_cams):
+        length = float(rng.uniform(0.12, 0.25))
+        cams.append({"shape": "cosine", "height_m": float(rng.uniform(*spec.cam_height)), "length_m": length,
+                     "s0_m": float(i * circ / n_cams + rng.uniform(0.1, circ / n_cams - length - 0.1))})
+    return circ, cams, {"speed_kmh": spec.speed_kmh, "radius_m": DRUM_RADIUS_M}

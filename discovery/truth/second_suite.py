@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from .second import Second, simulate_second, static_load
-from .cases import RIGS, IndependentCase, Spec
+from .cases import RIGS, IndependentCase, Spec, draw_drum
 
 
 def _s(name, expected, hidden, **kw) -> Spec:
@@ -122,15 +122,7 @@ DRIFTING = ("drum_slip", "shaker")
 
 def _draw(spec: Spec, seed: int, rng: np.random.Generator) -> IndependentCase | None:
     rig = RIGS[spec.rig]
-    radius = 0.5305
-    circ = 2 * math.pi * radius
-    n_cams = int(rng.integers(1, 3))
-    cams = []
-    for i in range(n_cams):
-        length = float(rng.uniform(0.12, 0.25))
-        cams.append({"shape": "cosine", "height_m": float(rng.uniform(*spec.cam_height)), "length_m": length,
-                     "s0_m": float(i * circ / n_cams + rng.uniform(0.1, circ / n_cams - length - 0.1))})
-    drum = {"speed_kmh": spec.speed_kmh, "radius_m": radius}
+    circ, cams, drum = draw_drum(spec, rng)
     hidden = {h: _hidden(h, rng, rig) for h in spec.hidden}
     period = circ / (spec.speed_kmh / 3.6)
     start = 1.5 + float(rng.uniform(0, period))

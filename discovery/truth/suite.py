@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .cases import RIGS, IndependentCase, Spec
+from .cases import RIGS, IndependentCase, Spec, draw_drum
 from .model import Truth, simulate_truth
 
 SPECS = (
@@ -92,15 +92,7 @@ def make_independent(spec: Spec, seed: int) -> IndependentCase:
         return make_second(spec, seed)
     rng = np.random.default_rng(seed)
     rig = RIGS[spec.rig]
-    radius = 0.5305
-    circ = 2 * math.pi * radius
-    n_cams = int(rng.integers(1, 3))
-    cams = []
-    for i in range(n_cams):
-        length = float(rng.uniform(0.12, 0.25))
-        cams.append({"shape": "cosine", "height_m": float(rng.uniform(*spec.cam_height)), "length_m": length,
-                     "s0_m": float(i * circ / n_cams + rng.uniform(0.1, circ / n_cams - length - 0.1))})
-    drum = {"speed_kmh": spec.speed_kmh, "radius_m": radius}
+    circ, cams, drum = draw_drum(spec, rng)
     hidden = {h: _hidden(h, rng, rig, circ, cams) for h in spec.hidden}
     period = circ / (spec.speed_kmh / 3.6)
     start = 1.5 + float(rng.uniform(0, period))

@@ -44,15 +44,6 @@ def page(browser):
     ctx.close()
 
 
-def log_in(page, url: str, who: tuple[str, str]) -> None:
-    page.goto(url + "/")
-    page.fill("#user", who[0])
-    page.fill("#password", who[1])
-    page.click("#login-button")
-    page.wait_for_url(url + "/hmi")
-    page.wait_for_selector("#conn.on")
-
-
 def test_replay_stepping_and_why(page, tmp_path):
     replay = Replay.load(record_bench_trace(tmp_path / "bench.jsonl", HERE / "fixture_tags.yaml"))
     with BackgroundServer(make_replay_app(replay, "bench.jsonl")) as url:

@@ -12,12 +12,12 @@ import pytest
 
 from hmi.background import BackgroundServer
 from hmi.hmi_config import DEFAULT_PATH, load_hmi_config
-from hmi.panel_measure import SCREENS, measure_screens, select_and_start
+from hmi.panel_measure import SCREENS, log_in, measure_screens, select_and_start
 from hmi.server import HmiServer, make_app
 from hmi.users import UserStore
 from tests.hmi.conftest import ENGINEER, OPERATOR, VIEWER
 from tests.hmi.panel_bench import panel_link
-from tests.hmi.test_hmi_browser import browser, log_in, page, playwright_api, pytestmark  # noqa: F401  (shared fixtures)
+from tests.hmi.test_hmi_browser import browser, page, playwright_api, pytestmark  # noqa: F401  (shared fixtures)
 from tests.hmi.test_hmi_panel import OVERFLOW_JS
 
 expect = playwright_api.expect

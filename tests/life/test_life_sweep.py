@@ -22,6 +22,14 @@ from .conftest import EXAMPLES  # noqa: E402
 PROGRAM = "name: tiny\nsteps:\n  - {speed_kmh: 12, rotations: 30}\n  - {speed_kmh: 35, rotations: 30}\n"
 
 
+def _thread_cluster(_scheduler, _workers):
+    """A one-thread in-process Dask cluster for sweep.make_client: monkeypatched code reaches its worker."""
+    from dask.distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
+    return Client(cluster), cluster
+
+
 def _sweep(tmp_path: Path, values=(600, 900), extra: str = "") -> Path:
     (tmp_path / "tiny.yaml").write_text(PROGRAM)
     f = tmp_path / "sweep.yaml"
@@ -199,7 +207,6 @@ def test_sweep_on_a_cluster_started_as_the_docs_say(tmp_path):
 def test_ctrl_c_keeps_the_rows_done_and_the_same_command_resumes(tmp_path, monkeypatch, capsys):
     """Ctrl-C after the first row: a message and exit 130, not a traceback; the row is in OUT, and it is skipped."""
     import dask.distributed
-    from dask.distributed import Client, LocalCluster
 
     import life.sweep as sweep
 
@@ -209,11 +216,7 @@ def test_ctrl_c_keeps_the_rows_done_and_the_same_command_resumes(tmp_path, monke
         yield next(iter(real_as_completed(futures)))
         raise KeyboardInterrupt
 
-    def threads(_scheduler, _workers):
-        cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
-        return Client(cluster), cluster
-
-    monkeypatch.setattr(sweep, "make_client", threads)
+    monkeypatch.setattr(sweep, "make_client", _thread_cluster)
     monkeypatch.setattr(dask.distributed, "as_completed", first_then_ctrl_c)
     f = _sweep(tmp_path)
     assert sweep.main([str(f), "-q"]) == 130
@@ -281,8 +284,6 @@ def test_temperature_fade_is_a_parameter_the_engine_honours(tmp_path):
 
 def test_a_failed_configuration_is_a_failure_retried_on_resume(tmp_path, monkeypatch, capsys):
     """Issue 26 item 3: reported with its error, counted as failed, no row, retried; exit 1 unless --keep-going."""
-    from dask.distributed import Client, LocalCluster
-
     import life.steady
     import life.sweep as sweep
     from life.mechanics import LifeError
@@ -294,11 +295,7 @@ def test_a_failed_configuration_is_a_failure_retried_on_resume(tmp_path, monkeyp
             raise LifeError("planted: the engine refuses this damper")
         return real(run, program, settings, shortcut)
 
-    def threads(_scheduler, _workers):
-        cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
-        return Client(cluster), cluster
-
-    monkeypatch.setattr(sweep, "make_client", threads)
+    monkeypatch.setattr(sweep, "make_client", _thread_cluster)
     monkeypatch.setattr(life.steady, "run_life", refuses_900)
     f = _sweep(tmp_path)
     assert sweep.main([str(f), "-q"]) == 1
